@@ -1,0 +1,87 @@
+cmake_minimum_required(VERSION 3.25)
+project(vantage VERSION 0.1.0 LANGUAGES CXX)
+
+# The framework (idl/, components/ runtime, apps/) needs Fast DDS; the pure libraries under
+# hw/ mapping/ planner/ perception/ do not and can be built alone with VANTAGE_BUILD_FRAMEWORK=OFF.
+option(VANTAGE_BUILD_FRAMEWORK "Build the DDS framework, components and the vantage CLI" ON)
+option(VANTAGE_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(VANTAGE_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
+
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+set(CMAKE_CXX_STANDARD 23)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+set(CMAKE_LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/lib)
+set(CMAKE_ARCHIVE_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/lib/static)
+# Executables find the project's shared libraries and plugins next to them.
+set(CMAKE_BUILD_RPATH "${PROJECT_BINARY_DIR}/lib")
+
+find_program(CCACHE_PROGRAM ccache)
+if(CCACHE_PROGRAM)
+  set(CMAKE_CXX_COMPILER_LAUNCHER ${CCACHE_PROGRAM})
+endif()
+
+find_package(Threads REQUIRED)
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(fmt 9 REQUIRED)
+find_package(spdlog 1.10 REQUIRED)
+find_package(yaml-cpp 0.7 REQUIRED)
+find_package(OpenCV 4.6 REQUIRED COMPONENTS core imgproc imgcodecs)
+if(VANTAGE_BUILD_FRAMEWORK)
+  find_package(fastcdr REQUIRED)
+  find_package(fastrtps 2.9 REQUIRED)
+endif()
+if(VANTAGE_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  include(GoogleTest)
+endif()
+if(VANTAGE_BUILD_BENCHMARKS)
+  find_package(benchmark REQUIRED)
+endif()
+
+# Warnings as errors on the project's own code (never on generated code).
+function(vantage_warnings target)
+  target_compile_options(${target} PRIVATE -Wall -Wextra -Wpedantic -Werror)
+endfunction()
+
+# vantage_library(<name> SOURCES ... [PUBLIC_LIBS ...] [PRIVATE_LIBS ...])
+# Builds vantage_<name> with include/ as its public include directory and the alias vantage::<name>.
+function(vantage_library name)
+  cmake_parse_arguments(ARG "HEADER_ONLY" "" "SOURCES;PUBLIC_LIBS;PRIVATE_LIBS" ${ARGN})
+  if(ARG_HEADER_ONLY)
+    add_library(vantage_${name} INTERFACE)
+    target_include_directories(vantage_${name} INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/include)
+    target_link_libraries(vantage_${name} INTERFACE ${ARG_PUBLIC_LIBS})
+  else()
+    add_library(vantage_${name} SHARED ${ARG_SOURCES})
+    target_include_directories(vantage_${name} PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
+                                                PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+    target_link_libraries(vantage_${name} PUBLIC ${ARG_PUBLIC_LIBS} PRIVATE ${ARG_PRIVATE_LIBS})
+    vantage_warnings(vantage_${name})
+  endif()
+  add_library(vantage::${name} ALIAS vantage_${name})
+endfunction()
+
+# Layers, bottom up (see DESIGN.md): base and grid primitives, the pure libraries, then the
+# framework (messages, runtime) and the components that bind libraries to topics, then the CLI.
+add_subdirectory(components/base)
+add_subdirectory(mapping)
+add_subdirectory(hw)
+add_subdirectory(planner)
+add_subdirectory(perception)
+if(VANTAGE_BUILD_FRAMEWORK)
+  add_subdirectory(idl)
+  add_subdirectory(components)
+  add_subdirectory(apps)
+endif()
+if(VANTAGE_BUILD_TESTS OR VANTAGE_BUILD_BENCHMARKS)
+  add_subdirectory(tests)
+endif()

@@ -1,0 +1,1 @@
+# hw: pure libraries (no DDS) and, under components/, their framework adapters.

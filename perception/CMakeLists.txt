@@ -1,0 +1,1 @@
+# perception: pure libraries (no DDS) and, under components/, their framework adapters.

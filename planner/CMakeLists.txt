@@ -1,0 +1,1 @@
+# planner: pure libraries (no DDS) and, under components/, their framework adapters.

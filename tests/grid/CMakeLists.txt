@@ -1,0 +1,3 @@
+vantage_test(vantage_grid_test
+  SOURCES line_iterator_test.cpp map_io_test.cpp
+  LIBS vantage::grid opencv_core opencv_imgcodecs)
