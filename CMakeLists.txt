@@ -6,6 +6,8 @@ project(vantage VERSION 0.1.0 LANGUAGES CXX)
 option(VANTAGE_BUILD_FRAMEWORK "Build the DDS framework, components and the vantage CLI" ON)
 option(VANTAGE_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(VANTAGE_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
+# The robot modules to build; a framework-only build can leave them out.
+set(VANTAGE_MODULES "hw;mapping;planner;perception" CACHE STRING "Robot modules to build")
 
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
@@ -73,10 +75,10 @@ endfunction()
 # Layers, bottom up (see DESIGN.md): base and grid primitives, the pure libraries, then the
 # framework (messages, runtime) and the components that bind libraries to topics, then the CLI.
 add_subdirectory(components/base)
-add_subdirectory(mapping)
-add_subdirectory(hw)
-add_subdirectory(planner)
-add_subdirectory(perception)
+add_subdirectory(mapping/grid)
+foreach(module IN LISTS VANTAGE_MODULES)
+  add_subdirectory(${module})
+endforeach()
 if(VANTAGE_BUILD_FRAMEWORK)
   add_subdirectory(idl)
   add_subdirectory(components)

@@ -1,3 +1,8 @@
 # Spatial representations: the shared grid primitives, SLAM, the angle occupancy grid,
 # panoramas and the 3D map. Libraries here never link Fast DDS; mapping/components binds them.
-add_subdirectory(grid)
+# grid is added by the top level: every module uses it.
+foreach(module slam angle_grid panorama map3d)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/CMakeLists.txt)
+    add_subdirectory(${module})
+  endif()
+endforeach()

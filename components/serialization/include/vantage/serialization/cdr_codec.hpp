@@ -1,0 +1,36 @@
+#pragma once
+// Walks a serialized sample (encapsulation header + XCDR1) against its schema: validation of
+// every length against the payload, and decoding to YAML in the style of `ros2 topic echo`.
+
+#include <cstddef>
+#include <cstdint>
+#include <string>
+
+#include <vantage/base/result.hpp>
+#include <vantage/serialization/idl_schema.hpp>
+
+namespace vantage::idl {
+
+enum class CdrError {
+  kBadEncapsulation,  ///< not CDR_LE / CDR_BE
+  kTruncated,         ///< a field runs past the end of the payload
+  kBadLength,         ///< a string or sequence length exceeds its bound or the payload
+  kUnknownType,       ///< the schema is not known
+};
+
+/// Checks that the payload is a well-formed sample of `def`; the message names the field.
+Result<void, CdrError> validate(const StructDef& def, const std::uint8_t* data, std::size_t size);
+/// Validation by DDS type name (schema looked up in the registry).
+Result<void, CdrError> validate(std::string_view dds_type, const std::uint8_t* data,
+                                std::size_t size);
+
+struct YamlOptions {
+  std::size_t truncate_length = 128;  ///< longer arrays and strings are cut ("..."); 0 = never
+  bool no_arrays = false;             ///< print arrays as "<sequence type: T, length: N>"
+};
+
+/// Decodes a sample to YAML text (without the trailing "---").
+Result<std::string, CdrError> to_yaml(const StructDef& def, const std::uint8_t* data,
+                                      std::size_t size, const YamlOptions& options = {});
+
+}  // namespace vantage::idl
