@@ -1,0 +1,140 @@
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <cstdlib>
+#include <numbers>
+
+#include <vantage/grid/line_iterator.hpp>
+#include <vantage/perception/label_uncertainty.hpp>
+
+namespace vantage::perception {
+namespace {
+
+void check(bool condition, const char* what) {
+  if (!condition) {
+    std::fprintf(stderr, "vantage::perception: invariant violated: %s\n", what);
+    std::abort();
+  }
+}
+
+double entropy_term(double p) {
+  return p > 0.0 ? -p * std::log(p) : 0.0;
+}
+
+}  // namespace
+
+double voxel_uncertainty(const VoxelLabels& labels) {
+  if (labels.empty()) return 0.0;
+  double sum = 0.0;
+  for (const LabelConfidence& e : labels.entries()) sum += std::max(0.0f, e.confidence);
+  const double z = std::max(1.0, sum);
+  double h = 0.0;
+  double assigned = 0.0;
+  for (const LabelConfidence& e : labels.entries()) {
+    const double p = std::max(0.0f, e.confidence) / z;
+    assigned += p;
+    h += entropy_term(p);
+  }
+  h += entropy_term(std::max(0.0, 1.0 - assigned));
+  return std::min(1.0, h / std::numbers::ln2);
+}
+
+LabelUncertaintyMap label_uncertainty_map(const LabelMap& map, const grid::GridGeometry& geometry) {
+  LabelUncertaintyMap out;
+  out.geometry = geometry;
+  out.values.assign(geometry.cell_count(), 1.0f);
+  std::vector<std::uint8_t> seen(geometry.cell_count(), 0);
+  const double s = map.options().voxel_size;
+  for (const std::int64_t packed : map.observed_columns()) {
+    const auto x = static_cast<std::int32_t>(packed >> 32);
+    const auto y = static_cast<std::int32_t>(static_cast<std::uint32_t>(packed & 0xffffffff));
+    const grid::CellIndex c = geometry.cell_at({(x + 0.5) * s, (y + 0.5) * s});
+    if (!geometry.contains(c)) continue;
+    const std::size_t i = geometry.linear(c);
+    if (seen[i] == 0) {
+      seen[i] = 1;
+      out.values[i] = 0.0f;
+    }
+  }
+  for (const auto& [key, labels] : map.voxels()) {
+    const Eigen::Vector3d p = map.center_of(key);
+    const grid::CellIndex c = geometry.cell_at({p.x(), p.y()});
+    if (!geometry.contains(c)) continue;
+    const std::size_t i = geometry.linear(c);
+    if (seen[i] == 0) continue;
+    out.values[i] = std::max(out.values[i], static_cast<float>(voxel_uncertainty(labels)));
+  }
+  return out;
+}
+
+FusionResult<void> ViewGainOptions::validate() const {
+  if (!(hfov > 0.0 && hfov <= 2.0 * std::numbers::pi + 1e-9)) {
+    return fail(FusionError::kInvalidOptions, "gain: hfov {} not in (0, 2 pi]", hfov);
+  }
+  if (!(min_range >= 0.0 && min_range < max_range)) {
+    return fail(FusionError::kInvalidOptions, "gain: need 0 <= min_range ({}) < max_range ({})",
+                min_range, max_range);
+  }
+  if (!(angular_step > 0.0 && angular_step <= hfov)) {
+    return fail(FusionError::kInvalidOptions, "gain: angular_step {} not in (0, hfov]",
+                angular_step);
+  }
+  if (occupied_threshold < 1 || occupied_threshold > 100) {
+    return fail(FusionError::kInvalidOptions, "gain: occupied_threshold {} not in [1, 100]",
+                occupied_threshold);
+  }
+  return {};
+}
+
+double label_information_gain(const Pose2& candidate, const LabelUncertaintyMap& uncertainty,
+                              const grid::OccupancyGrid& grid, const ViewGainOptions& o) {
+  check(uncertainty.geometry == grid.geometry,
+        "label_information_gain: the uncertainty map and the grid differ in geometry");
+  const int rays = std::max(1, static_cast<int>(std::ceil(o.hfov / o.angular_step - 1e-9)));
+  const double dtheta = o.hfov / rays;
+  const Eigen::Vector2d from = candidate.translation();
+  double gain = 0.0;
+  for (int k = 0; k < rays; ++k) {
+    const double theta = candidate.yaw - 0.5 * o.hfov + (k + 0.5) * dtheta;
+    const Eigen::Vector2d to =
+        from + o.max_range * Eigen::Vector2d(std::cos(theta), std::sin(theta));
+    for (const grid::LineStep& step : grid::GridLine(grid.geometry, from, to)) {
+      const bool inside = grid.geometry.contains(step.cell);
+      const double a = std::max(step.enter, o.min_range);
+      const double b = std::min(step.exit, o.max_range);
+      if (b > a) {
+        gain += uncertainty.value_or_unseen(step.cell) * dtheta * 0.5 * (b * b - a * a);
+      }
+      if (inside && grid.at(step.cell) >= o.occupied_threshold) break;
+    }
+  }
+  return gain;
+}
+
+double label_information_gain(const Pose2& candidate, const LabelMap& map,
+                              const grid::OccupancyGrid& grid, const ViewGainOptions& options) {
+  return label_information_gain(candidate, label_uncertainty_map(map, grid.geometry), grid,
+                                options);
+}
+
+std::vector<double> combined_gains(std::span<const double> label_gains,
+                                   std::span<const double> line_gains, double label_weight) {
+  check(label_gains.size() == line_gains.size(),
+        "combined_gains: label and line gains differ in length");
+  check(label_weight >= 0.0 && label_weight <= 1.0, "combined_gains: label_weight not in [0, 1]");
+  const auto max_of = [](std::span<const double> v) {
+    return v.empty() ? 0.0 : *std::max_element(v.begin(), v.end());
+  };
+  const double max_l = max_of(label_gains);
+  const double max_n = max_of(line_gains);
+  std::vector<double> out(label_gains.size());
+  for (std::size_t i = 0; i < out.size(); ++i) {
+    const double l = max_l > 0.0 ? label_gains[i] / max_l : 0.0;
+    const double n = max_n > 0.0 ? line_gains[i] / max_n : 0.0;
+    out[i] = label_weight * l + (1.0 - label_weight) * n;
+  }
+  return out;
+}
+
+}  // namespace vantage::perception
