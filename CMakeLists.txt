@@ -72,6 +72,22 @@ function(vantage_library name)
   add_library(vantage::${name} ALIAS vantage_${name})
 endfunction()
 
+# vantage_component_library(<target> SOURCES ... CLASSES ... [LIBS ...] [OUTPUT_DIRECTORY dir])
+# A plugin library of components (registered with VANTAGE_REGISTER_COMPONENT) and its index
+# <dir>/<target>.components listing CLASSES, which component loaders read (default dir: build/lib).
+function(vantage_component_library target)
+  cmake_parse_arguments(ARG "" "OUTPUT_DIRECTORY" "SOURCES;CLASSES;LIBS" ${ARGN})
+  if(NOT ARG_OUTPUT_DIRECTORY)
+    set(ARG_OUTPUT_DIRECTORY ${CMAKE_LIBRARY_OUTPUT_DIRECTORY})
+  endif()
+  add_library(${target} SHARED ${ARG_SOURCES})
+  target_link_libraries(${target} PRIVATE vantage::runtime ${ARG_LIBS})
+  set_target_properties(${target} PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${ARG_OUTPUT_DIRECTORY})
+  vantage_warnings(${target})
+  string(REPLACE ";" "\n" classes "${ARG_CLASSES}")
+  file(WRITE ${ARG_OUTPUT_DIRECTORY}/${target}.components "${classes}\n")
+endfunction()
+
 # Layers, bottom up (see DESIGN.md): base and grid primitives, the pure libraries, then the
 # framework (messages, runtime) and the components that bind libraries to topics, then the CLI.
 add_subdirectory(components/base)

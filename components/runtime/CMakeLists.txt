@@ -4,6 +4,12 @@
 vantage_library(runtime
   SOURCES
     src/clock.cpp
+    src/component.cpp
+    src/component_loader.cpp
+    src/container.cpp
+    src/generic_subscription.cpp
+    src/graph.cpp
+    src/lifecycle_node.cpp
     src/context.cpp
     src/dds_participant.cpp
     src/executor.cpp
@@ -20,5 +26,5 @@ vantage_library(runtime
     src/subscription.cpp
     src/timer.cpp
   PUBLIC_LIBS vantage::base vantage::serialization vantage::interfaces spdlog::spdlog Threads::Threads
-  PRIVATE_LIBS fastrtps fastcdr
+  PRIVATE_LIBS fastrtps fastcdr ${CMAKE_DL_LIBS}
 )

@@ -5,6 +5,7 @@
 #include <cstring>
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 
 namespace vantage::idl {
 
@@ -150,9 +151,7 @@ class Walker {
     return fail(CdrError::kTruncated, "field '{}' runs past the end of the payload", field_path());
   }
   std::string field_path() const {
-    std::string p;
-    for (const auto& s : path_) p += (p.empty() ? "" : ".") + s;
-    return p;
+    return fmt::format("{}", fmt::join(path_, "."));
   }
 
   Result<std::string, CdrError> primitive(Primitive p) {
