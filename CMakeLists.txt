@@ -49,9 +49,10 @@ if(VANTAGE_BUILD_BENCHMARKS)
   find_package(benchmark REQUIRED)
 endif()
 
-# Warnings as errors on the project's own code (never on generated code).
+# Warnings as errors on the project's own code (never on generated code). GCC 12 reports
+# -Wrestrict false positives inside std::string's operator+ at -O3 (GCC bug 105329).
 function(vantage_warnings target)
-  target_compile_options(${target} PRIVATE -Wall -Wextra -Wpedantic -Werror)
+  target_compile_options(${target} PRIVATE -Wall -Wextra -Wpedantic -Werror -Wno-restrict)
 endfunction()
 
 # vantage_library(<name> SOURCES ... [PUBLIC_LIBS ...] [PRIVATE_LIBS ...])

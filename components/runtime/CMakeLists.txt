@@ -7,6 +7,7 @@ vantage_library(runtime
     src/component.cpp
     src/component_loader.cpp
     src/container.cpp
+    src/generic_publisher.cpp
     src/generic_subscription.cpp
     src/graph.cpp
     src/lifecycle_node.cpp

@@ -3,3 +3,22 @@ vantage_test(vantage_framework_pubsub_test
   SOURCES pubsub_test.cpp
   LIBS vantage::runtime
   ENVIRONMENT "ROS_DOMAIN_ID=41;ROS_LOCALHOST_ONLY=1")
+
+if(NOT VANTAGE_SKIP_BEHAVIOUR_TESTS)
+  add_subdirectory(behaviour)
+endif()
+
+vantage_test(vantage_framework_serialization_test
+  SOURCES serialization_test.cpp
+  LIBS vantage::interfaces)
+
+vantage_test(vantage_framework_rogue_sample_test
+  SOURCES rogue_sample_test.cpp
+  LIBS vantage::runtime fastrtps fastcdr
+  ENVIRONMENT "ROS_DOMAIN_ID=42;ROS_LOCALHOST_ONLY=1")
+
+vantage_test(vantage_framework_wire_test
+  SOURCES wire_test.cpp
+  LIBS vantage::runtime
+  ENVIRONMENT "ROS_DOMAIN_ID=43;ROS_LOCALHOST_ONLY=1"
+  TIMEOUT 300)

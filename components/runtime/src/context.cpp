@@ -46,11 +46,11 @@ class ClockFeed : public dds::DataReaderListener {
     rosgraph_msgs::msg::Clock clock;
     DdsSample sample{&clock, nullptr};
     dds::SampleInfo info;
-    while (r->take_next_sample(&sample, &info) == ReturnCode_t::RETCODE_OK) {
-      if (take_deserialization_failed() || !info.valid_data ||
-          dds_->is_local(info.sample_identity.writer_guid())) {
-        continue;
-      }
+    while (true) {
+      const ReturnCode_t rc = r->take_next_sample(&sample, &info);
+      if (take_deserialization_failed()) continue;  // consumed and discarded
+      if (rc != ReturnCode_t::RETCODE_OK) break;
+      if (!info.valid_data || dds_->is_local(info.sample_identity.writer_guid())) continue;
       apply(clock);
     }
   }

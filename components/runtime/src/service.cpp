@@ -125,11 +125,11 @@ struct ServiceBase::Impl : public dds::DataReaderListener {
       auto message = make_message(request_type);
       DdsSample sample{message.get(), nullptr};
       dds::SampleInfo info;
-      if (r->take_next_sample(&sample, &info) != ReturnCode_t::RETCODE_OK) {
-        take_deserialization_failed();
-        break;
-      }
-      if (take_deserialization_failed() || !info.valid_data) continue;
+      const ReturnCode_t rc = r->take_next_sample(&sample, &info);
+      const bool malformed = take_deserialization_failed();
+      if (malformed) continue;  // consumed and discarded
+      if (rc != ReturnCode_t::RETCODE_OK) break;
+      if (!info.valid_data) continue;
       Request req;
       req.message = std::move(message);
       req.identity = info.sample_identity;
@@ -223,11 +223,11 @@ struct ClientBase::Impl : public dds::DataReaderListener {
       auto message = make_message(response_type);
       DdsSample sample{message.get(), nullptr};
       dds::SampleInfo info;
-      if (r->take_next_sample(&sample, &info) != ReturnCode_t::RETCODE_OK) {
-        take_deserialization_failed();
-        break;
-      }
-      if (take_deserialization_failed() || !info.valid_data) continue;
+      const ReturnCode_t rc = r->take_next_sample(&sample, &info);
+      const bool malformed = take_deserialization_failed();
+      if (malformed) continue;  // consumed and discarded
+      if (rc != ReturnCode_t::RETCODE_OK) break;
+      if (!info.valid_data) continue;
       const auto& related = info.related_sample_identity.writer_guid();
       if (related != pair.reader->guid() && related != pair.writer->guid()) continue;
       self.deliver(sequence_number(info.related_sample_identity.sequence_number()),

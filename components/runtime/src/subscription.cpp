@@ -40,12 +40,18 @@ struct SubscriptionBase::Impl : public dds::DataReaderListener {
       void* message = type.create();
       DdsSample sample{message, nullptr};
       dds::SampleInfo info;
-      if (r->take_next_sample(&sample, &info) != ReturnCode_t::RETCODE_OK) {
+      const ReturnCode_t rc = r->take_next_sample(&sample, &info);
+      const bool malformed = take_deserialization_failed();
+      if (rc != ReturnCode_t::RETCODE_OK) {
         type.destroy(message);
-        take_deserialization_failed();
+        // Fast DDS reports a sample its type support could not deserialize as an error (the
+        // sample is consumed); anything else means the history is empty.
+        if (malformed) {
+          self.count_rejected();
+          continue;
+        }
         break;
       }
-      const bool malformed = take_deserialization_failed();
       if (!info.valid_data || dds->is_local(info.sample_identity.writer_guid())) {
         // Samples of this process were already delivered in-process.
         type.destroy(message);

@@ -33,4 +33,9 @@ struct YamlOptions {
 Result<std::string, CdrError> to_yaml(const StructDef& def, const std::uint8_t* data,
                                       std::size_t size, const YamlOptions& options = {});
 
+/// Decodes a sample to JSON: structs as objects, sequences and arrays as lists, 64-bit
+/// integers as strings (JSON numbers cannot hold them), floats in their shortest exact form.
+Result<std::string, CdrError> to_json(const StructDef& def, const std::uint8_t* data,
+                                      std::size_t size);
+
 }  // namespace vantage::idl
