@@ -1,5 +1,6 @@
 cmake_minimum_required(VERSION 3.25)
-project(vantage VERSION 0.1.0 LANGUAGES CXX)
+# C as well: Debian's VTK (behind PCL) links MPI::MPI_C, which CMake finds only with C enabled.
+project(vantage VERSION 0.1.0 LANGUAGES C CXX)
 
 # The framework (idl/, components/ runtime, apps/) needs Fast DDS; the pure libraries under
 # hw/ mapping/ planner/ perception/ do not and can be built alone with VANTAGE_BUILD_FRAMEWORK=OFF.
@@ -8,6 +9,9 @@ option(VANTAGE_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(VANTAGE_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
 # The robot modules to build; a framework-only build can leave them out.
 set(VANTAGE_MODULES "hw;mapping;planner;perception" CACHE STRING "Robot modules to build")
+if("planner" IN_LIST VANTAGE_MODULES AND NOT "mapping" IN_LIST VANTAGE_MODULES)
+  message(FATAL_ERROR "VANTAGE_MODULES: planner needs mapping (it reads the angle grid)")
+endif()
 
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)

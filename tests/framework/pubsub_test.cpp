@@ -19,12 +19,7 @@ using testing::make_context;
 using testing::unique_topic;
 using testing::wait_for;
 
-NodeOptions options_for(const std::shared_ptr<Context>& context) {
-  NodeOptions o;
-  o.context = context;
-  o.start_parameter_services = false;
-  return o;
-}
+NodeOptions options_for(const std::shared_ptr<Context>& context) { return testing::node_options(context); }
 
 TEST(InProcessTest, SubscriberReceivesThePublishedObjectWithoutCopy) {
   auto context = make_context(false);

@@ -9,6 +9,7 @@
 #include <gtest/gtest.h>
 
 #include <vantage/context.hpp>
+#include <vantage/node.hpp>
 
 namespace vantage::testing {
 
@@ -24,6 +25,14 @@ inline std::shared_ptr<Context> make_context(bool dds = true) {
   options.enable_dds = dds;
   options.localhost_only = true;
   return Context::create(options);
+}
+
+/// Options for a test node on `context`, without parameter services (fewer DDS endpoints).
+inline NodeOptions node_options(const std::shared_ptr<Context>& context) {
+  NodeOptions o;
+  o.context = context;
+  o.start_parameter_services = false;
+  return o;
 }
 
 /// Polls `done` until it holds or `timeout` passes.

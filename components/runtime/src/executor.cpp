@@ -34,7 +34,7 @@ Executor::Executor(std::shared_ptr<Context> context)
 Executor::~Executor() {
   context_->remove_shutdown_signal(&signal_);
   std::lock_guard lock(nodes_mutex_);
-  for (Node* n : nodes_) n->detach_signal(&signal_);
+  for (Node* n : nodes_) n->detach_executor(this, &signal_);
 }
 
 void Executor::add_node(Node& node) {
@@ -43,7 +43,7 @@ void Executor::add_node(Node& node) {
     if (std::find(nodes_.begin(), nodes_.end(), &node) != nodes_.end()) return;
     nodes_.push_back(&node);
   }
-  node.attach_signal(&signal_);
+  node.attach_executor(this, &signal_);
   signal_.notify();
 }
 
@@ -52,7 +52,7 @@ void Executor::remove_node(Node& node) {
     std::lock_guard lock(nodes_mutex_);
     std::erase(nodes_, &node);
   }
-  node.detach_signal(&signal_);
+  node.detach_executor(this, &signal_);
   // Wait for a callback of this node that another thread may be running.
   std::lock_guard wait(node.callback_mutex());
 }
@@ -69,9 +69,36 @@ void Executor::cancel() {
   signal_.notify();
 }
 
+bool Executor::try_execute_inline(Node& node, detail::Waitable& waitable) {
+  if (!allow_inline_ || idle_.load(std::memory_order_acquire) == Idle::kBusy) return false;
+  std::unique_lock run(run_mutex_, std::try_to_lock);
+  if (!run.owns_lock()) return false;
+  const Idle idle = idle_.load(std::memory_order_acquire);
+  if (idle == Idle::kBusy) return false;
+  std::shared_ptr<detail::Waitable> keep = waitable.weak_from_this().lock();
+  if (!keep) return false;
+  std::unique_lock callbacks(node.callback_mutex(), std::try_to_lock);
+  if (!callbacks.owns_lock()) return false;
+  guarded(node, "subscription", [&] { waitable.execute(); });
+  callbacks.unlock();
+  run.unlock();
+  // A caller waiting in spin_once/spin_until re-checks its condition; more queued work needs
+  // the executor thread too.
+  if (idle == Idle::kWaitingForCaller || waitable.has_work()) signal_.notify();
+  return true;
+}
+
+void Executor::wait_idle(std::uint64_t seen, Duration timeout, Idle why) {
+  idle_.store(why, std::memory_order_release);
+  signal_.wait(seen, timeout);
+  idle_.store(Idle::kBusy, std::memory_order_release);
+}
+
 bool Executor::run_ready(bool lock_nodes) {
   thread_local std::vector<std::shared_ptr<detail::Waitable>> waitables;
   thread_local std::vector<std::shared_ptr<Timer>> timers;
+  std::unique_lock serial(run_mutex_, std::defer_lock);
+  if (allow_inline_) serial.lock();
   bool ran = false;
   for (Node* node : nodes_snapshot()) {
     std::unique_lock callbacks(node->callback_mutex(), std::defer_lock);
@@ -110,21 +137,12 @@ Duration Executor::time_to_next_wall_deadline() {
   return best;
 }
 
-void Executor::wait_for_work(Duration max_wait) {
-  const std::uint64_t seen = signal_.generation();
-  if (run_ready(false)) return;
-  Duration timeout = time_to_next_wall_deadline();
-  if (max_wait.count() >= 0 && (timeout.count() < 0 || max_wait < timeout)) timeout = max_wait;
-  if (should_stop()) return;
-  signal_.wait(seen, timeout);
-}
-
 bool Executor::spin_once(Duration timeout) {
   const std::uint64_t seen = signal_.generation();
   if (run_ready(false)) return true;
   Duration wait = time_to_next_wall_deadline();
   if (wait.count() < 0 || wait > timeout) wait = timeout;
-  signal_.wait(seen, wait);
+  wait_idle(seen, wait, Idle::kWaitingForCaller);
   return run_ready(false);
 }
 
@@ -143,13 +161,18 @@ bool Executor::spin_until(const std::function<bool()>& done, Duration timeout) {
   return true;
 }
 
+SingleThreadedExecutor::SingleThreadedExecutor(std::shared_ptr<Context> context)
+    : Executor(std::move(context)) {
+  allow_inline_ = true;
+}
+
 void SingleThreadedExecutor::spin() {
   canceled_.store(false);
   while (!should_stop()) {
     const std::uint64_t seen = signal_.generation();
     if (run_ready(false)) continue;
     if (should_stop()) break;
-    signal_.wait(seen, time_to_next_wall_deadline());
+    wait_idle(seen, time_to_next_wall_deadline(), Idle::kSpinning);
   }
 }
 

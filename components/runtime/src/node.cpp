@@ -9,6 +9,7 @@
 #include <rcl_interfaces/srv/list_parameters.hpp>
 #include <rcl_interfaces/srv/set_parameters.hpp>
 
+#include <vantage/executor.hpp>
 #include <vantage/logging.hpp>
 #include <vantage/parameter_messages.hpp>
 
@@ -160,15 +161,28 @@ std::uint64_t Node::entities_version() const {
   return version_;
 }
 
-void Node::attach_signal(WakeSignal* signal) {
+void Node::attach_executor(Executor* executor, WakeSignal* signal) {
+  {
+    std::unique_lock lock(executor_mutex_);
+    executor_ = executor;
+  }
   signal_.store(signal);
   if (clock_->type() == ClockType::kSimulated) clock_->add_listener(signal);
 }
 
-void Node::detach_signal(WakeSignal* signal) {
+void Node::detach_executor(Executor* executor, WakeSignal* signal) {
   WakeSignal* expected = signal;
   signal_.compare_exchange_strong(expected, nullptr);
+  {
+    std::unique_lock lock(executor_mutex_);
+    if (executor_ == executor) executor_ = nullptr;
+  }
   if (clock_->type() == ClockType::kSimulated) clock_->remove_listener(signal);
+}
+
+void Node::deliver_from_transport(detail::Waitable& waitable) {
+  std::shared_lock lock(executor_mutex_);
+  if (executor_ == nullptr || !executor_->try_execute_inline(*this, waitable)) notify();
 }
 
 void Node::notify() {

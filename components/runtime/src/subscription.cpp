@@ -1,5 +1,6 @@
 #include <atomic>
 #include <deque>
+#include <thread>
 
 #include <vantage/node.hpp>
 
@@ -10,8 +11,17 @@ namespace vantage::detail {
 
 namespace dds = eprosima::fastdds::dds;
 
+namespace {
+// True while this thread runs a DDS listener callback of a subscription. Fast DDS must not
+// delete a reader from there (it deadlocks against another thread deleting a reader), so a
+// subscription released in such a callback hands its reader to a thread of its own.
+thread_local bool t_in_dds_callback = false;
+}  // namespace
+
 struct SubscriptionBase::Impl : public dds::DataReaderListener {
-  SubscriptionBase& self;
+  // Cleared when the subscription is destroyed: the listener may outlive it (see the
+  // destructor).
+  std::atomic<SubscriptionBase*> owner;
   Node& node;
   std::shared_ptr<Context> context;
   std::string topic;
@@ -32,11 +42,15 @@ struct SubscriptionBase::Impl : public dds::DataReaderListener {
   std::atomic<std::uint64_t> dropped{0};
 
   Impl(SubscriptionBase& s, Node& n, std::string t, const TypeOps& ty, const QoS& q, Callback cb)
-      : self(s), node(n), context(n.context_ptr()), topic(std::move(t)), type(ty), qos(q),
+      : owner(&s), node(n), context(n.context_ptr()), topic(std::move(t)), type(ty), qos(q),
         callback(std::move(cb)) {}
 
   void on_data_available(dds::DataReader* r) override {
-    while (true) {
+    t_in_dds_callback = true;
+    struct Reset {
+      ~Reset() { t_in_dds_callback = false; }
+    } reset;
+    while (SubscriptionBase* self = owner.load()) {
       void* message = type.create();
       DdsSample sample{message, nullptr};
       dds::SampleInfo info;
@@ -47,7 +61,7 @@ struct SubscriptionBase::Impl : public dds::DataReaderListener {
         // Fast DDS reports a sample its type support could not deserialize as an error (the
         // sample is consumed); anything else means the history is empty.
         if (malformed) {
-          self.count_rejected();
+          self->count_rejected();
           continue;
         }
         break;
@@ -59,7 +73,7 @@ struct SubscriptionBase::Impl : public dds::DataReaderListener {
       }
       if (malformed) {
         type.destroy(message);
-        self.count_rejected();
+        self->count_rejected();
         continue;
       }
       const Time source = Time::from_sec_nanosec(info.source_timestamp.seconds(),
@@ -68,7 +82,7 @@ struct SubscriptionBase::Impl : public dds::DataReaderListener {
                                          [destroy = type.destroy](const void* m) {
                                            destroy(const_cast<void*>(m));
                                          });
-      self.enqueue(std::move(shared), MessageInfo{source, context->system_clock().now(), false});
+      self->enqueue(std::move(shared), MessageInfo{source, context->system_clock().now(), false});
     }
   }
 };
@@ -103,11 +117,20 @@ SubscriptionBase::SubscriptionBase(Node& node, std::string topic, const TypeOps&
 
 SubscriptionBase::~SubscriptionBase() {
   impl_->node.context().bus().remove_subscription(impl_->local, this);
-  if (impl_->reader != nullptr) {
-    impl_->reader->set_listener(nullptr);
-    impl_->dds->remove_local_endpoint(impl_->endpoint);
-    impl_->dds->subscriber()->delete_datareader(impl_->reader);
+  impl_->owner.store(nullptr);
+  if (impl_->reader == nullptr) return;
+  impl_->dds->remove_local_endpoint(impl_->endpoint);
+  auto release = [](Impl& impl) {
+    impl.reader->set_listener(nullptr);
+    impl.dds->subscriber()->delete_datareader(impl.reader);
+  };
+  if (t_in_dds_callback) {
+    // The listener (impl_) stays alive until the reader is gone; it holds the context, which
+    // keeps the participant alive.
+    std::thread([release, impl = std::move(impl_)]() { release(*impl); }).detach();
+    return;
   }
+  release(*impl_);
 }
 
 void SubscriptionBase::enqueue(std::shared_ptr<const void> message, const MessageInfo& info) {
@@ -122,7 +145,11 @@ void SubscriptionBase::enqueue(std::shared_ptr<const void> message, const Messag
     s.queued.store(s.queue.size(), std::memory_order_release);
   }
   s.received.fetch_add(1, std::memory_order_relaxed);
-  s.node.notify();
+  if (info.from_intra_process) {
+    s.node.notify();
+  } else {
+    s.node.deliver_from_transport(*this);
+  }
 }
 
 void SubscriptionBase::count_rejected() {

@@ -154,7 +154,7 @@ Result<void, TfError> TransformBuffer::set_transform(std::string_view parent,
         parent, child, stamp.to_string(), authority, orthonormal_error, rotation.determinant());
   }
 
-  std::unique_lock lock(mutex_);
+  std::lock_guard lock(mutex_);
   const std::optional<std::size_t> existing_child = find(child);
   const std::optional<std::size_t> existing_parent = find(parent);
   if (existing_child && frames_[*existing_child].parent) {
@@ -351,7 +351,7 @@ Result<StampedTransform, TfError> TransformBuffer::lookup_locked(std::string_vie
 Result<StampedTransform, TfError> TransformBuffer::lookup_stamped(std::string_view target_frame,
                                                                   std::string_view source_frame,
                                                                   Time time) const {
-  std::shared_lock lock(mutex_);
+  std::lock_guard lock(mutex_);
   return lookup_locked(target_frame, source_frame, time);
 }
 
@@ -368,7 +368,7 @@ Result<Eigen::Isometry3d, TfError> TransformBuffer::lookup(std::string_view targ
                                                            std::string_view source_frame,
                                                            Time source_time,
                                                            std::string_view fixed_frame) const {
-  std::shared_lock lock(mutex_);
+  std::lock_guard lock(mutex_);
   auto fixed_T_source = lookup_locked(fixed_frame, source_frame, source_time);
   if (!fixed_T_source) return std::unexpected(fixed_T_source.error());
   auto fixed_T_target = lookup_locked(fixed_frame, target_frame, target_time);
@@ -386,7 +386,7 @@ Result<Pose2, TfError> TransformBuffer::lookup_pose2(std::string_view target_fra
 
 Result<Time, TfError> TransformBuffer::latest_common_time(std::string_view target_frame,
                                                           std::string_view source_frame) const {
-  std::shared_lock lock(mutex_);
+  std::lock_guard lock(mutex_);
   auto target = require(target_frame, "target");
   if (!target) return std::unexpected(target.error());
   auto source = require(source_frame, "source");
@@ -412,19 +412,19 @@ bool TransformBuffer::can_transform(std::string_view target_frame, Time target_t
 }
 
 bool TransformBuffer::has_frame(std::string_view frame) const {
-  std::shared_lock lock(mutex_);
+  std::lock_guard lock(mutex_);
   return find(frame).has_value();
 }
 
 std::optional<std::string> TransformBuffer::parent_of(std::string_view frame) const {
-  std::shared_lock lock(mutex_);
+  std::lock_guard lock(mutex_);
   const auto id = find(frame);
   if (!id || !frames_[*id].parent) return std::nullopt;
   return frames_[*frames_[*id].parent].name;
 }
 
 std::vector<std::string> TransformBuffer::frames() const {
-  std::shared_lock lock(mutex_);
+  std::lock_guard lock(mutex_);
   std::vector<std::string> names;
   names.reserve(index_.size());
   for (const auto& [name, id] : index_) names.push_back(name);
@@ -432,7 +432,7 @@ std::vector<std::string> TransformBuffer::frames() const {
 }
 
 std::string TransformBuffer::all_frames_as_string() const {
-  std::shared_lock lock(mutex_);
+  std::lock_guard lock(mutex_);
   std::string out;
   for (const auto& [name, id] : index_) {
     const Frame& f = frames_[id];
@@ -443,7 +443,7 @@ std::string TransformBuffer::all_frames_as_string() const {
 }
 
 std::string TransformBuffer::all_frames_as_yaml() const {
-  std::shared_lock lock(mutex_);
+  std::lock_guard lock(mutex_);
   std::string out;
   for (const auto& [name, id] : index_) {
     const Frame& f = frames_[id];
@@ -465,7 +465,7 @@ std::string TransformBuffer::all_frames_as_yaml() const {
 }
 
 void TransformBuffer::clear() {
-  std::unique_lock lock(mutex_);
+  std::lock_guard lock(mutex_);
   for (Frame& f : frames_) {
     if (f.parent && !f.is_static) {
       f.parent.reset();

@@ -2,6 +2,7 @@
 
 #include <cmath>
 
+#include <fmt/format.h>
 #include <spdlog/logger.h>
 
 #include <vantage/tf/conversions.hpp>
@@ -14,6 +15,8 @@ namespace {
 std::string authority_of(const std::string& topic) {
   return "received on " + topic;
 }
+
+constexpr std::size_t kMaxWarnKeys = 1024;
 
 bool is_power_of_ten(std::uint64_t n) {
   while (n >= 10 && n % 10 == 0) n /= 10;
@@ -110,6 +113,8 @@ void TransformListener::warn(const std::string& child, std::string_view problem,
   std::uint64_t count = 0;
   {
     std::lock_guard lock(warn_mutex_);
+    // Bounded even if a sender invents frame names without end.
+    if (warn_counts_.size() >= kMaxWarnKeys) warn_counts_.clear();
     count = ++warn_counts_[fmt::format("{}\n{}", child, problem)];
   }
   if (!is_power_of_ten(count)) return;

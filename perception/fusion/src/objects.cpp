@@ -7,6 +7,7 @@
 
 #include <fmt/format.h>
 
+#include <vantage/base/json.hpp>
 #include <vantage/perception/objects.hpp>
 
 namespace vantage::perception {
@@ -60,35 +61,6 @@ struct Group {
   int detections = 0;
 };
 
-void append_escaped(std::string& out, std::string_view s) {
-  out.push_back('"');
-  for (const char c : s) {
-    switch (c) {
-      case '"':
-        out += "\\\"";
-        break;
-      case '\\':
-        out += "\\\\";
-        break;
-      case '\n':
-        out += "\\n";
-        break;
-      case '\r':
-        out += "\\r";
-        break;
-      case '\t':
-        out += "\\t";
-        break;
-      default:
-        if (static_cast<unsigned char>(c) < 0x20) {
-          out += fmt::format("\\u{:04x}", static_cast<unsigned>(c));
-        } else {
-          out.push_back(c);
-        }
-    }
-  }
-  out.push_back('"');
-}
 
 }  // namespace
 
@@ -222,7 +194,7 @@ std::string objects_to_json(std::span<const FusedObject> objects) {
     const FusedObject& o = objects[i];
     out += i == 0 ? "\n    {" : ",\n    {";
     out += fmt::format("\"id\": {}, \"class\": ", o.id);
-    append_escaped(out, o.class_name);
+    out += json_quote(o.class_name);
     out += fmt::format(
         ", \"class_fraction\": {:.4f}, \"confidence\": {:.4f}, \"views\": {}, \"view_ids\": [{}], "
         "\"detections\": {}, \"voxels\": {}, \"center\": [{:.4f}, {:.4f}, {:.4f}], "

@@ -57,7 +57,7 @@ class WakeSignal {
 
  private:
   std::mutex mutex_;
-  std::condition_variable_any cv_;
+  std::condition_variable cv_;
   std::atomic<std::uint64_t> generation_{0};
 };
 

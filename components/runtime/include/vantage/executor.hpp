@@ -18,6 +18,7 @@
 
 #include <vantage/clock.hpp>
 #include <vantage/context.hpp>
+#include <vantage/detail/entities.hpp>
 
 namespace vantage {
 
@@ -47,26 +48,39 @@ class Executor {
   void cancel();
   bool canceled() const { return canceled_.load(); }
 
+  /// Transport threads call this for a message that just arrived from another process: when
+  /// the executor is idle and allows it, the callback runs right here (saving a thread
+  /// wake-up), still serialized with every other callback of the executor. False when the
+  /// message must wait for the executor thread.
+  bool try_execute_inline(Node& node, detail::Waitable& waitable);
+
  protected:
+  enum class Idle : int { kBusy, kSpinning, kWaitingForCaller };
+  void wait_idle(std::uint64_t seen, Duration timeout, Idle why);
   /// One pass over the nodes; with `lock_nodes`, skips nodes whose callbacks are running on
   /// another thread. Returns true when something ran.
   bool run_ready(bool lock_nodes);
   /// Time until the earliest timer deadline on a wall clock (negative: none).
   Duration time_to_next_wall_deadline();
-  void wait_for_work(Duration max_wait);
   std::vector<Node*> nodes_snapshot();
   bool should_stop() const;
 
   std::shared_ptr<Context> context_;
   WakeSignal signal_;
   std::atomic<bool> canceled_{false};
+  /// Only executors whose callbacks are serialized by run_mutex_ lend themselves to inline
+  /// delivery (the single-threaded one).
+  bool allow_inline_ = false;
+  std::atomic<Idle> idle_{Idle::kBusy};
+  std::mutex run_mutex_;
+
   std::mutex nodes_mutex_;
   std::vector<Node*> nodes_;
 };
 
 class SingleThreadedExecutor : public Executor {
  public:
-  using Executor::Executor;
+  explicit SingleThreadedExecutor(std::shared_ptr<Context> context = nullptr);
   void spin() override;
 };
 

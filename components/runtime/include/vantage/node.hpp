@@ -5,6 +5,7 @@
 
 #include <memory>
 #include <mutex>
+#include <shared_mutex>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -20,6 +21,8 @@
 #include <vantage/timer.hpp>
 
 namespace vantage {
+
+class Executor;
 
 struct NodeOptions {
   std::string name;                 ///< replaces the node's default name when not empty
@@ -121,10 +124,13 @@ class Node {
   void collect_ready(std::vector<std::shared_ptr<detail::Waitable>>& waitables,
                      std::vector<std::shared_ptr<Timer>>& timers);
   std::uint64_t entities_version() const;
-  void attach_signal(WakeSignal* signal);
-  void detach_signal(WakeSignal* signal);
+  void attach_executor(Executor* executor, WakeSignal* signal);
+  void detach_executor(Executor* executor, WakeSignal* signal);
   /// Wakes the executor of this node (something became ready).
   void notify();
+  /// A message from another process is ready on `waitable`: run it now if the executor is
+  /// idle (see Executor::try_execute_inline), else wake the executor.
+  void deliver_from_transport(detail::Waitable& waitable);
   /// Callbacks of one node never run concurrently.
   std::mutex& callback_mutex() { return callback_mutex_; }
   void add_waitable(const std::shared_ptr<detail::Waitable>& waitable);
@@ -146,6 +152,9 @@ class Node {
   std::vector<std::weak_ptr<Timer>> timers_;
   std::uint64_t version_ = 0;
   std::atomic<WakeSignal*> signal_{nullptr};
+  // Transport threads hold it shared while they deliver inline; detaching waits for them.
+  std::shared_mutex executor_mutex_;
+  Executor* executor_ = nullptr;
   std::mutex callback_mutex_;
   std::vector<std::string> configuration_errors_;
   std::vector<std::shared_ptr<void>> internal_entities_;  // parameter services

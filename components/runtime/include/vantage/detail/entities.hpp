@@ -28,7 +28,7 @@ namespace detail {
 
 /// Something an executor can run: a subscription with queued messages, a service with
 /// requests, a client with responses.
-class Waitable {
+class Waitable : public std::enable_shared_from_this<Waitable> {
  public:
   virtual ~Waitable() = default;
   virtual bool has_work() const = 0;

@@ -10,15 +10,15 @@
 // ancestor, interpolating each dynamic edge between the samples that bracket the requested time
 // (linear in translation, slerp in rotation).
 //
-// Thread safe: any number of lookups run concurrently with each other; set_transform and clear
-// take the buffer exclusively.
+// Thread safe: every method may be called from any thread. One mutex guards the buffer (a lookup
+// holds it for about a microsecond), so a writer is never starved by a stream of lookups.
 
 #include <cstdint>
 #include <deque>
 #include <map>
 #include <memory>
+#include <mutex>
 #include <optional>
-#include <shared_mutex>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -157,7 +157,7 @@ class TransformBuffer {
                                                   std::string_view source_frame, Time time) const;
 
   TransformBufferOptions options_;
-  mutable std::shared_mutex mutex_;
+  mutable std::mutex mutex_;
   std::vector<Frame> frames_;
   std::map<std::string, std::size_t, std::less<>> index_;
 };

@@ -1,0 +1,95 @@
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include <vantage/sim/laser.hpp>
+
+namespace vantage::sim {
+
+SimResult<void> LaserOptions::validate() const {
+  if (!(rate > 0.0 && rate <= 1000.0)) {
+    return fail(SimError::kOption, "laser.rate must be in (0, 1000] Hz, got {}", rate);
+  }
+  if (beams < 1 || beams > 100000) {
+    return fail(SimError::kOption, "laser.beams must be in [1, 100000], got {}", beams);
+  }
+  if (!(angle_increment > 0.0) ||
+      !(angle_increment * (beams - 1) <= 2.0 * std::numbers::pi + 1e-9)) {
+    return fail(SimError::kOption, "laser beams must cover at most 360 degrees");
+  }
+  if (!(range_min >= 0.0 && range_min < range_max)) {
+    return fail(SimError::kOption, "laser needs 0 <= range_min < range_max (got {}, {})", range_min,
+                range_max);
+  }
+  if (!(noise_stddev >= 0.0) || !(far_noise_stddev >= 0.0) || !(noise_clamp > 0.0) ||
+      !(far_range > 0.0)) {
+    return fail(SimError::kOption, "laser noise settings must be >= 0 (clamp, far_range > 0)");
+  }
+  if (!(scan_time > 0.0) || steps_per_revolution < beams) {
+    return fail(SimError::kOption,
+                "laser.scan_time must be positive and steps_per_revolution >= beams");
+  }
+  if (!(mount.z > 0.0)) {
+    return fail(SimError::kOption, "laser.mount.z must be above the floor, got {}", mount.z);
+  }
+  if (frame_id.empty()) return fail(SimError::kOption, "laser.frame_id must not be empty");
+  return {};
+}
+
+SimResult<Laser> Laser::create(LaserOptions options) {
+  if (auto ok = options.validate(); !ok) return std::unexpected(ok.error());
+  return Laser(std::move(options));
+}
+
+PlanarScan Laser::scan(const World& world, const Pose2& base_pose, Time stamp,
+                       std::mt19937_64& rng) const {
+  return scan_impl(world, base_pose, stamp, &rng);
+}
+
+PlanarScan Laser::exact_scan(const World& world, const Pose2& base_pose, Time stamp) const {
+  return scan_impl(world, base_pose, stamp, nullptr);
+}
+
+PlanarScan Laser::scan_impl(const World& world, const Pose2& base_pose, Time stamp,
+                            std::mt19937_64* rng) const {
+  const LaserOptions& o = options_;
+  PlanarScan scan;
+  scan.stamp = stamp;
+  scan.angle_min = o.angle_min;
+  scan.angle_increment = o.angle_increment;
+  scan.time_increment = o.scan_time / o.steps_per_revolution;
+  scan.range_min = o.range_min;
+  scan.range_max = o.range_max;
+  scan.ranges.resize(static_cast<std::size_t>(o.beams));
+  const Pose2 sensor = base_pose * o.mount.planar();
+  const Eigen::Vector2d origin = sensor.translation();
+  std::normal_distribution<double> unit(0.0, 1.0);
+  constexpr float kInf = std::numeric_limits<float>::infinity();
+  constexpr float kNaN = std::numeric_limits<float>::quiet_NaN();
+  for (int i = 0; i < o.beams; ++i) {
+    const double a = sensor.yaw + o.angle_min + i * o.angle_increment;
+    const Eigen::Vector2d dir(std::cos(a), std::sin(a));
+    const RayHit hit = world.cast(origin, dir, o.range_max, o.mount.z);
+    float range;
+    if (!hit.hit()) {
+      range = kInf;
+    } else {
+      double r = hit.distance;
+      if (rng) {
+        const double sigma = r <= o.far_range ? o.noise_stddev : o.far_noise_stddev;
+        r += sigma * std::clamp(unit(*rng), -o.noise_clamp, o.noise_clamp);
+      }
+      if (r < o.range_min) {
+        range = kNaN;
+      } else if (r > o.range_max) {
+        range = kInf;
+      } else {
+        range = static_cast<float>(r);
+      }
+    }
+    scan.ranges[static_cast<std::size_t>(i)] = range;
+  }
+  return scan;
+}
+
+}  // namespace vantage::sim

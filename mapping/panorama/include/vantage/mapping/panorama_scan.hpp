@@ -1,0 +1,37 @@
+#pragma once
+// A planar scan from a panorama's depth, for insertion into the angle grid: the rows around the
+// horizon, one beam per group of columns, in the panorama frame (sensor pose:
+// panorama_scan_pose()).
+
+#include <limits>
+
+#include <vantage/base/planar_scan.hpp>
+#include <vantage/base/pose2.hpp>
+#include <vantage/base/result.hpp>
+#include <vantage/mapping/panorama.hpp>
+
+namespace vantage::mapping {
+
+struct PanoramaScanOptions {
+  /// Rows whose centre elevation lies in [elevation_min, elevation_max] radians contribute.
+  double elevation_min = -0.035;
+  double elevation_max = 0.035;
+  /// Columns per beam; must divide the panorama's columns (1 = one beam per column).
+  int columns_per_beam = 4;
+  double range_min = 0.45;  ///< metres (the seed's depth-scan limits)
+  double range_max = 5.0;
+};
+
+/// Beam i points at -pi + (i + 0.5) * columns_per_beam * step (counter-clockwise, panorama
+/// frame) and reads the nearest cylinder distance within [range_min, range_max] over its rows
+/// and columns (as depthimage_to_laserscan takes the nearest); +inf when all its samples lie
+/// beyond range_max (free to range_max), NaN when it has none in range (ignored by the grid).
+Result<PlanarScan, PanoramaError> to_planar_scan(const Panorama& panorama,
+                                                 const PanoramaScanOptions& options = {});
+
+/// The planar pose of the panorama frame in frame_id (x, y, yaw).
+inline Pose2 panorama_scan_pose(const Panorama& panorama) {
+  return Pose2::from_isometry3(panorama.pose);
+}
+
+}  // namespace vantage::mapping

@@ -1,0 +1,78 @@
+#include <cmath>
+#include <limits>
+#include <vector>
+
+#include <vantage/mapping/panorama_scan.hpp>
+
+namespace vantage::mapping {
+
+Result<PlanarScan, PanoramaError> to_planar_scan(const Panorama& panorama,
+                                                 const PanoramaScanOptions& options) {
+  using E = PanoramaError;
+  const CylindricalProjection& proj = panorama.projection;
+  if (panorama.depth.type() != CV_16UC1 || panorama.depth.cols != proj.columns ||
+      panorama.depth.rows != proj.rows) {
+    return fail(E::kInvalidOptions, "panorama scan: depth image does not match the projection");
+  }
+  if (options.columns_per_beam < 1 || proj.columns % options.columns_per_beam != 0) {
+    return fail(E::kInvalidOptions,
+                "panorama scan: columns_per_beam {} must be >= 1 and divide the {} columns",
+                options.columns_per_beam, proj.columns);
+  }
+  if (!(options.range_min >= 0.0 && options.range_min < options.range_max)) {
+    return fail(E::kInvalidOptions, "panorama scan: need 0 <= range_min < range_max, got {} and {}",
+                options.range_min, options.range_max);
+  }
+  if (!(options.elevation_min <= options.elevation_max)) {
+    return fail(E::kInvalidOptions, "panorama scan: elevation_min {} exceeds elevation_max {}",
+                options.elevation_min, options.elevation_max);
+  }
+  std::vector<int> rows;
+  for (int r = 0; r < proj.rows; ++r) {
+    const double e = std::atan(proj.height(r));
+    if (e >= options.elevation_min && e <= options.elevation_max) rows.push_back(r);
+  }
+  if (rows.empty()) {
+    return fail(E::kInvalidOptions,
+                "panorama scan: no row lies in the elevation band [{}, {}] (row step {} rad)",
+                options.elevation_min, options.elevation_max, proj.step());
+  }
+
+  const int k = options.columns_per_beam;
+  const int beams = proj.columns / k;
+  PlanarScan scan;
+  scan.stamp = panorama.stamp;
+  scan.angle_increment = k * proj.step();
+  scan.angle_min = -std::numbers::pi + 0.5 * scan.angle_increment;
+  scan.range_min = options.range_min;
+  scan.range_max = options.range_max;
+  scan.ranges.assign(static_cast<std::size_t>(beams), std::numeric_limits<float>::quiet_NaN());
+  const auto lo = static_cast<std::uint16_t>(std::ceil(options.range_min * 1000.0));
+  const double hi_mm = std::floor(options.range_max * 1000.0);
+  const auto hi = static_cast<std::uint16_t>(std::min(hi_mm, 65535.0));
+  for (int i = 0; i < beams; ++i) {
+    std::uint16_t nearest = 0;
+    bool beyond = false;
+    for (int j = i * k; j < (i + 1) * k; ++j) {
+      const int column = proj.columns - 1 - j;  // scan order runs against column order
+      for (const int r : rows) {
+        const std::uint16_t mm = panorama.depth.at<std::uint16_t>(r, column);
+        if (mm == 0) continue;
+        if (mm > hi) {
+          beyond = true;
+        } else if (mm >= lo && (nearest == 0 || mm < nearest)) {
+          nearest = mm;
+        }
+      }
+    }
+    float& range = scan.ranges[static_cast<std::size_t>(i)];
+    if (nearest != 0) {
+      range = static_cast<float>(nearest * 1e-3);
+    } else if (beyond) {
+      range = std::numeric_limits<float>::infinity();
+    }
+  }
+  return scan;
+}
+
+}  // namespace vantage::mapping

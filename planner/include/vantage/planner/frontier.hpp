@@ -1,0 +1,63 @@
+#pragma once
+// The seed paper's "near frontier" baseline: frontiers (free cells next to unknown space) found
+// by wavefront frontier detection (Keidar & Kaminka: a breadth-first search over the free space
+// reachable from the robot, and a second search along each frontier it meets), frontiers
+// shorter than a minimum dropped, and the goal is the centroid of the frontier nearest (in
+// Euclidean distance) to the last capture point.
+//
+// Cell classes of the flattened grid: free when 0 <= value <= free_threshold, occupied when
+// value >= occupied_threshold, unknown otherwise (-1 and the undecided middle).
+
+#include <memory>
+#include <span>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include <vantage/grid/occupancy_grid.hpp>
+#include <vantage/planner/goal_selector.hpp>
+
+namespace vantage::planner {
+
+struct FrontierOptions {
+  int free_threshold = 25;
+  int occupied_threshold = 65;
+  double obstacle_inflation = 0.3;    ///< metres; the search keeps this far from occupied cells
+  double min_frontier_length = 0.75;  ///< metres (cells x resolution); shorter ones are dropped
+  ExclusionOptions exclusion;
+
+  PlannerResult<void> validate() const;
+};
+
+struct Frontier {
+  std::vector<grid::CellIndex> cells;  ///< free cells with an unknown 4-neighbour, connected
+  Eigen::Vector2d centroid{0.0, 0.0};  ///< metres
+  double length = 0.0;                 ///< metres
+  /// A cell of the searched free space next to the frontier, nearest the centroid: where the
+  /// robot goes to look at it.
+  grid::CellIndex goal;
+};
+
+/// Frontiers reachable from `start` (metres), in the order the wavefront meets them. Frontiers
+/// shorter than min_frontier_length are dropped. Empty when `start` is not in or next to the
+/// searchable free space.
+std::vector<Frontier> detect_frontiers(const grid::OccupancyGrid& map, const Eigen::Vector2d& start,
+                                       const FrontierOptions& options);
+
+class FrontierGoalSelector final : public GoalSelector {
+ public:
+  static PlannerResult<std::unique_ptr<FrontierGoalSelector>> create(
+      const FrontierOptions& options);
+
+  std::string_view name() const override { return "frontier"; }
+  /// Candidates are the frontiers (gain = length in metres); the score prefers the one whose
+  /// centroid is nearest the last capture point (the robot when nothing was captured yet):
+  /// score = -distance. No frontier left: outcome kNoCandidates (the map is complete).
+  PlannerResult<GoalDecision> select(const PlanningRequest& request) override;
+
+ private:
+  explicit FrontierGoalSelector(const FrontierOptions& options) : options_(options) {}
+  FrontierOptions options_;
+};
+
+}  // namespace vantage::planner

@@ -1,0 +1,88 @@
+#pragma once
+// Navigation as one object (what move_base did for the seeds): the costmap of the latest map,
+// a global path by A*, replanned when the map changes along it or after a recovery, and the
+// local controller following it. Pure: the caller passes maps, poses, scans and times in and
+// sends the twist out (/cmd_vel) and the path (/plan).
+
+#include <optional>
+#include <string>
+#include <string_view>
+
+#include <vantage/planner/costmap.hpp>
+#include <vantage/planner/global_planner.hpp>
+#include <vantage/planner/path_follower.hpp>
+
+namespace vantage::planner {
+
+struct NavigatorOptions {
+  CostmapOptions costmap;
+  GlobalPlannerOptions planner;
+  FollowerOptions follower;
+  int max_replans = 20;  ///< replans per goal (map changes, recoveries) before giving up
+
+  PlannerResult<void> validate() const;
+};
+
+enum class NavigationState {
+  kIdle,       ///< no goal
+  kActive,     ///< driving to the goal
+  kSucceeded,  ///< reached it
+  kFailed,     ///< could not (see failure())
+};
+std::string_view to_string(NavigationState state);
+
+struct NavigatorOutput {
+  Twist cmd;
+  NavigationState state = NavigationState::kIdle;
+  FollowerState follower = FollowerState::kIdle;
+  bool path_changed = false;  ///< a new path was planned in this step (publish /plan)
+};
+
+class Navigator {
+ public:
+  static PlannerResult<Navigator> create(const NavigatorOptions& options);
+  const NavigatorOptions& options() const { return options_; }
+
+  /// New map: rebuilds the costmap; the path is planned again when the map now blocks it.
+  void update_map(const grid::OccupancyGrid& map, Time now);
+  /// Drives to `goal` (metres, frame of the map) from `pose`. Needs a map. Returns the state:
+  /// kActive with a path, kFailed when no path exists.
+  NavigationState set_goal(const Eigen::Vector2d& goal, const Pose2& pose, Time now);
+  /// Abandons the goal (Idle).
+  void cancel();
+  /// One control step.
+  NavigatorOutput step(Time now, const Pose2& pose, const PlanarScan* scan,
+                       const Pose2& laser_in_base);
+
+  NavigationState state() const { return state_; }
+  const Path& path() const { return path_; }
+  const std::optional<Costmap>& costmap() const { return costmap_; }
+  /// Why the last goal failed ("" otherwise).
+  const std::string& failure() const { return failure_; }
+  int replans() const { return replans_; }
+
+ private:
+  Navigator(const NavigatorOptions& options, CostmapBuilder costmaps, GlobalPlanner planner,
+            PathFollower follower)
+      : options_(options),
+        costmaps_(std::move(costmaps)),
+        planner_(std::move(planner)),
+        follower_(std::move(follower)) {}
+  bool replan(const Pose2& pose, Time now, std::string_view why);
+
+  NavigatorOptions options_;
+  CostmapBuilder costmaps_;
+  GlobalPlanner planner_;
+  PathFollower follower_;
+  std::optional<Costmap> costmap_;
+  std::optional<Eigen::Vector2d> goal_;
+  std::optional<Pose2> last_pose_;
+  Path path_;
+  NavigationState state_ = NavigationState::kIdle;
+  std::string failure_;
+  int replans_ = 0;
+  bool replan_pending_ = false;
+  bool path_changed_ = false;
+};
+
+}  // namespace vantage::planner

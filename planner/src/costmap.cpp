@@ -1,0 +1,79 @@
+#include <cmath>
+
+#include <opencv2/core.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include <vantage/planner/costmap.hpp>
+
+namespace vantage::planner {
+
+PlannerResult<void> CostmapOptions::validate() const {
+  if (free_threshold < 0 || occupied_threshold > 100 || free_threshold >= occupied_threshold) {
+    return fail(PlannerError::kInvalidOptions,
+                "costmap: need 0 <= free_threshold < occupied_threshold <= 100, got {} and {}",
+                free_threshold, occupied_threshold);
+  }
+  if (!(robot_radius >= 0.0 && robot_radius <= 5.0)) {
+    return fail(PlannerError::kInvalidOptions, "costmap.robot_radius must be in [0, 5] m, got {}",
+                robot_radius);
+  }
+  if (!(inflation_radius >= robot_radius && inflation_radius <= 20.0)) {
+    return fail(PlannerError::kInvalidOptions,
+                "costmap.inflation_radius must be in [robot_radius, 20] m, got {}",
+                inflation_radius);
+  }
+  if (!(cost_scaling >= 0.0 && cost_scaling <= 1000.0)) {
+    return fail(PlannerError::kInvalidOptions, "costmap.cost_scaling must be in [0, 1000], got {}",
+                cost_scaling);
+  }
+  return {};
+}
+
+PlannerResult<CostmapBuilder> CostmapBuilder::create(const CostmapOptions& options) {
+  if (auto ok = options.validate(); !ok) return std::unexpected(ok.error());
+  return CostmapBuilder(options);
+}
+
+Costmap CostmapBuilder::build(const grid::OccupancyGrid& map) const {
+  const grid::GridGeometry& g = map.geometry;
+  Costmap out;
+  out.geometry = g;
+  out.cost.assign(g.cell_count(), 0);
+  if (g.width <= 0 || g.height <= 0) return out;
+  // Distance from every cell to the nearest obstacle cell (0 on obstacles).
+  cv::Mat clear(g.height, g.width, CV_8UC1);
+  bool any_obstacle = false;
+  for (int y = 0; y < g.height; ++y) {
+    auto* row = clear.ptr<std::uint8_t>(y);
+    for (int x = 0; x < g.width; ++x) {
+      const int v = map.at({x, y});
+      const bool free = v >= 0 && v <= options_.free_threshold;
+      const bool occupied = v >= options_.occupied_threshold;
+      const bool obstacle = occupied || (!free && options_.unknown == UnknownSpace::kObstacle);
+      row[x] = obstacle ? 0 : 255;
+      any_obstacle = any_obstacle || obstacle;
+    }
+  }
+  if (!any_obstacle) return out;
+  cv::Mat distance;
+  cv::distanceTransform(clear, distance, cv::DIST_L2, cv::DIST_MASK_PRECISE, CV_32F);
+  for (int y = 0; y < g.height; ++y) {
+    const float* row = distance.ptr<float>(y);
+    for (int x = 0; x < g.width; ++x) {
+      const double d = row[x] * g.resolution;
+      std::uint8_t c = 0;
+      if (row[x] <= 0.0f) {
+        c = kLethalCost;
+      } else if (d <= options_.robot_radius) {
+        c = kInscribedCost;
+      } else if (d <= options_.inflation_radius) {
+        c = static_cast<std::uint8_t>(std::lround(
+            kMaxFreeCost * std::exp(-options_.cost_scaling * (d - options_.robot_radius))));
+      }
+      out.cost[g.linear({x, y})] = c;
+    }
+  }
+  return out;
+}
+
+}  // namespace vantage::planner

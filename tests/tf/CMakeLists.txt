@@ -1,0 +1,10 @@
+# Transform library tests: buffer, conversions, listener and broadcasters (in-process, and one
+# across two DDS participants on domain 44, loopback only).
+vantage_test(vantage_tf_test
+  SOURCES
+    conversions_test.cpp
+    listener_test.cpp
+    transform_buffer_test.cpp
+  LIBS vantage::tf
+  TIMEOUT 60
+  ENVIRONMENT "ROS_DOMAIN_ID=44;ROS_LOCALHOST_ONLY=1")
