@@ -1,2 +1,4 @@
-# vantage_msgs: the project's own message types (idl/vantage_msgs/msg/*.idl).
-set(vantage_msgs_msg)
+# vantage_msgs: the project's own interfaces (idl/vantage_msgs/{msg,srv}/*.idl).
+set(vantage_msgs_msg AngleGridTile AngleGrid Panorama ObjectInView ObjectsInView Collision
+  GoalCandidate ExplorationDecision)
+set(vantage_msgs_srv CapturePanorama)

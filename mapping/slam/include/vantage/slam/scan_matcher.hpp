@@ -1,0 +1,104 @@
+#pragma once
+// GMapping's scan matcher on a TileMap: the score and likelihood of a scan at a pose, the
+// hill-climbing optimiser, and the integration of a scan into a map.
+//
+// For every beam the matcher looks, in a (2 kernel_size + 1)^2 window around the cell of the
+// beam's end point, for the occupied cell (TileMap::occupied) whose mean hit point is nearest to
+// the end point, at distance d. score = sum exp(-d^2 / sigma); log-likelihood = sum -d^2 / lsigma,
+// with -0.5 / lsigma for beams that find no cell. (GMapping also looks up a "free" cell in front
+// of each candidate, but converts the offset to it like an absolute position, so the cell lies
+// about half the map away and rarely rejects anything. Checking the cell really in front of the
+// hit rejects the walls grazing beams see and made the Intel result worse: no such check here.)
+
+#include <vector>
+
+#include <Eigen/Core>
+
+#include <vantage/base/planar_scan.hpp>
+#include <vantage/base/pose2.hpp>
+#include <vantage/slam/tile_map.hpp>
+
+namespace vantage::slam {
+
+/// A scan in the robot (base) frame, ready for matching and integration.
+struct PreparedScan {
+  struct MatchBeam {
+    Eigen::Vector2d end;     ///< end point, metres, base frame
+    bool likelihood = true;  ///< counts in the likelihood (lskip)
+  };
+  struct Ray {
+    Eigen::Vector2d end;  ///< end point (cropped at max_urange), metres, base frame
+    bool hit = false;     ///< the beam ended here (not cropped)
+  };
+  Eigen::Vector2d origin{0.0, 0.0};  ///< laser position, base frame
+  std::vector<MatchBeam> match;      ///< beams with a return within max_urange
+  std::vector<Ray> rays;             ///< beams integrated into the map
+};
+
+struct PrepareOptions {
+  double max_range = 80.0;   ///< beams beyond (and beams without return) are ignored
+  double max_urange = 80.0;  ///< beams are cropped here
+  int lskip = 0;
+};
+
+/// Converts a scan in the laser frame, mounted at `laser_mount` in the base frame. NaN, zero,
+/// below-range_min and beyond-max_range readings are dropped.
+PreparedScan prepare_scan(const PlanarScan& scan, const Pose2& laser_mount,
+                          const PrepareOptions& options);
+
+struct MatcherOptions {
+  double resolution = 0.05;  ///< cell size of the maps this matcher reads
+  double sigma = 0.05;
+  int kernel_size = 1;
+  double lstep = 0.05;
+  double astep = 0.05;
+  int iterations = 5;
+  double lsigma = 0.075;
+};
+
+class ScanMatcher {
+ public:
+  /// `options` must be valid (positive sigma, lsigma, steps and resolution); the maps given to
+  /// the methods below must have options.resolution.
+  explicit ScanMatcher(const MatcherOptions& options);
+
+  struct Evaluation {
+    double score = 0.0;
+    double log_likelihood = 0.0;
+    int matched = 0;  ///< beams that found a cell
+  };
+  /// Score and likelihood of `scan` with the robot at `pose` (map frame).
+  Evaluation evaluate(const TileMap& map, const PreparedScan& scan, const Pose2& pose) const;
+  double score(const TileMap& map, const PreparedScan& scan, const Pose2& pose) const;
+
+  struct Match {
+    Pose2 pose;
+    double score = 0.0;
+    int evaluations = 0;
+  };
+  /// Hill climbing from `start` (GMapping's ScanMatcher::optimize): steps of lstep / astep
+  /// along +-x, +-y (map frame) and +-theta, halving the steps `iterations` times.
+  Match optimize(const TileMap& map, const PreparedScan& scan, const Pose2& start) const;
+
+  const MatcherOptions& options() const { return options_; }
+
+ private:
+  /// Without the likelihood, stops early (returning a lower score) once the score cannot
+  /// exceed `to_beat`.
+  template <bool kLikelihood>
+  Evaluation evaluate_impl(const TileMap& map, const PreparedScan& scan, const Pose2& pose,
+                           double to_beat) const;
+  /// exp(-d^2 res^2 / sigma) for d^2 in cells^2, interpolated in a table.
+  double score_of(double d2_cells) const;
+
+  MatcherOptions options_;
+  double exp_step_ = 1.0;
+  std::vector<double> exp_table_;
+};
+
+/// Adds `scan` with the robot at `pose` to `map`: every cell a ray crosses before its end cell
+/// is visited (a miss), the end cell of a ray that was not cropped gets a hit at the end point.
+/// Rays are walked with vantage::grid::GridLine.
+void integrate_scan(TileMap& map, const PreparedScan& scan, const Pose2& pose);
+
+}  // namespace vantage::slam
