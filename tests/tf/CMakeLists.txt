@@ -2,7 +2,7 @@
 # across two DDS participants on domain 44, loopback only).
 vantage_test(vantage_tf_test
   SOURCES
-    conversions_test.cpp
+    geometry_conversions_test.cpp
     listener_test.cpp
     transform_buffer_test.cpp
   LIBS vantage::tf

@@ -12,7 +12,7 @@
 #include <vantage/context.hpp>
 #include <vantage/executor.hpp>
 #include <vantage/node.hpp>
-#include <vantage/tf/conversions.hpp>
+#include <vantage/convert/geometry.hpp>
 #include <vantage/tf/transform_broadcaster.hpp>
 #include <vantage/tf/transform_listener.hpp>
 
@@ -68,8 +68,8 @@ TEST(TransformListenerTest, BroadcastTransformsReachTheBufferThroughTheListener)
   TransformBroadcaster broadcaster(robot);
   StaticTransformBroadcaster statics(robot);
   statics.send("base_link", "laser", sec(0), make_iso(0.5, 0, 0.2, 0, 0, kPi));
-  broadcaster.send({make_transform_stamped("map", "odom", sec(1), make_iso(1, 0, 0, 0, 0, kPi / 2)),
-                    make_transform_stamped("odom", "base_link", sec(1), make_iso(2, 0, 0))});
+  broadcaster.send({convert::make_transform_stamped("map", "odom", sec(1), make_iso(1, 0, 0, 0, 0, kPi / 2)),
+                    convert::make_transform_stamped("odom", "base_link", sec(1), make_iso(2, 0, 0))});
   broadcaster.send("odom", "base_link", sec(2), make_iso(4, 0, 0));
   spin(context, {&planner});
   EXPECT_EQ(listener.accepted_count(), 4u);
@@ -176,7 +176,7 @@ class MalformedTransformTest : public ::testing::Test {
 };
 
 TEST_F(MalformedTransformTest, NanIsRejectedWithAWarningNamingTheFrames) {
-  auto t = make_transform_stamped("odom", "base_link", sec(1), make_iso(1, 0, 0));
+  auto t = convert::make_transform_stamped("odom", "base_link", sec(1), make_iso(1, 0, 0));
   t.transform().rotation().z(std::nan(""));
   broadcaster_.send(t);
   deliver();
@@ -188,13 +188,13 @@ TEST_F(MalformedTransformTest, NanIsRejectedWithAWarningNamingTheFrames) {
 }
 
 TEST_F(MalformedTransformTest, NonUnitQuaternionIsNormalised) {
-  auto t = make_transform_stamped("odom", "base_link", sec(1), make_iso(0, 0, 0));
+  auto t = convert::make_transform_stamped("odom", "base_link", sec(1), make_iso(0, 0, 0));
   // 90 degrees about z, scaled by 2.
   t.transform().rotation().x(0.0);
   t.transform().rotation().y(0.0);
   t.transform().rotation().z(std::sqrt(2.0));
   t.transform().rotation().w(std::sqrt(2.0));
-  auto slightly_off = make_transform_stamped("base_link", "laser", sec(1), make_iso(0, 0, 0));
+  auto slightly_off = convert::make_transform_stamped("base_link", "laser", sec(1), make_iso(0, 0, 0));
   slightly_off.transform().rotation().w(1.0 + 1e-5);
   broadcaster_.send({t, slightly_off});
   deliver();
@@ -208,7 +208,7 @@ TEST_F(MalformedTransformTest, NonUnitQuaternionIsNormalised) {
 }
 
 TEST_F(MalformedTransformTest, ZeroQuaternionIsRejected) {
-  auto t = make_transform_stamped("odom", "base_link", sec(1), make_iso(0, 0, 0));
+  auto t = convert::make_transform_stamped("odom", "base_link", sec(1), make_iso(0, 0, 0));
   t.transform().rotation().w(0.0);
   broadcaster_.send(t);
   deliver();
@@ -228,7 +228,7 @@ TEST_F(MalformedTransformTest, TransformsTheBufferRefusesAreCountedAndLogged) {
 }
 
 TEST_F(MalformedTransformTest, RepeatedWarningsAreThrottled) {
-  auto t = make_transform_stamped("odom", "base_link", sec(1), make_iso(1, 0, 0));
+  auto t = convert::make_transform_stamped("odom", "base_link", sec(1), make_iso(1, 0, 0));
   t.transform().translation().x(std::nan(""));
   for (int i = 0; i < 12; ++i) {
     broadcaster_.send(t);

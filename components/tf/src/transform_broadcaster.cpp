@@ -1,6 +1,6 @@
 #include "vantage/tf/transform_broadcaster.hpp"
 
-#include <vantage/tf/conversions.hpp>
+#include <vantage/convert/geometry.hpp>
 
 namespace vantage::tf {
 
@@ -20,7 +20,7 @@ void TransformBroadcaster::send(
 
 void TransformBroadcaster::send(std::string_view parent, std::string_view child, Time stamp,
                                 const Eigen::Isometry3d& parent_T_child) {
-  send(make_transform_stamped(parent, child, stamp, parent_T_child));
+  send(convert::make_transform_stamped(parent, child, stamp, parent_T_child));
 }
 
 StaticTransformBroadcaster::StaticTransformBroadcaster(Node& node, std::string_view topic)
@@ -41,7 +41,7 @@ void StaticTransformBroadcaster::send(
 
 void StaticTransformBroadcaster::send(std::string_view parent, std::string_view child, Time stamp,
                                       const Eigen::Isometry3d& parent_T_child) {
-  send(make_transform_stamped(parent, child, stamp, parent_T_child));
+  send(convert::make_transform_stamped(parent, child, stamp, parent_T_child));
 }
 
 std::vector<geometry_msgs::msg::TransformStamped> StaticTransformBroadcaster::transforms() const {

@@ -5,7 +5,7 @@
 #include <fmt/format.h>
 #include <spdlog/logger.h>
 
-#include <vantage/tf/conversions.hpp>
+#include <vantage/convert/geometry.hpp>
 
 namespace vantage::tf {
 
@@ -70,9 +70,9 @@ void TransformListener::handle_one(const geometry_msgs::msg::TransformStamped& t
                                    std::string_view authority) {
   const std::string& parent = t.header().frame_id();
   const std::string& child = t.child_frame_id();
-  const Eigen::Vector3d translation = to_eigen(t.transform().translation());
-  const Eigen::Quaterniond q = to_eigen(t.transform().rotation());
-  const Time stamp = from_msg(t.header().stamp());
+  const Eigen::Vector3d translation = convert::to_eigen(t.transform().translation());
+  const Eigen::Quaterniond q = convert::to_eigen(t.transform().rotation());
+  const Time stamp = convert::from_msg(t.header().stamp());
   if (!translation.allFinite() || !q.coeffs().allFinite()) {
     ++rejected_;
     warn(child, "nan",

@@ -18,7 +18,7 @@
 #include <geometry_msgs/msg/transform_stamped.hpp>
 #include <geometry_msgs/msg/vector3.hpp>
 
-namespace vantage::tf {
+namespace vantage::convert {
 
 /// builtin_interfaces/Time <-> vantage::Time (nanoseconds).
 Time from_msg(const builtin_interfaces::msg::Time& stamp);
@@ -54,4 +54,4 @@ geometry_msgs::msg::TransformStamped make_transform_stamped(
     std::string_view parent, std::string_view child, Time stamp,
     const Eigen::Isometry3d& parent_T_child);
 
-}  // namespace vantage::tf
+}  // namespace vantage::convert

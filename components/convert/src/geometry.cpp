@@ -1,8 +1,8 @@
-#include "vantage/tf/conversions.hpp"
+#include <vantage/convert/geometry.hpp>
 
 #include <string>
 
-namespace vantage::tf {
+namespace vantage::convert {
 
 Time from_msg(const builtin_interfaces::msg::Time& stamp) {
   return Time::from_sec_nanosec(stamp.sec(), stamp.nanosec());
@@ -122,4 +122,4 @@ geometry_msgs::msg::TransformStamped make_transform_stamped(
   return m;
 }
 
-}  // namespace vantage::tf
+}  // namespace vantage::convert
