@@ -8,6 +8,8 @@
 
 #include <fmt/format.h>
 
+#include <vantage/base/yaml_reader.hpp>
+#include <vantage/generic_publisher.hpp>
 #include <vantage/generic_subscription.hpp>
 #include <vantage/graph.hpp>
 #include <vantage/names.hpp>
@@ -32,6 +34,10 @@ constexpr const char* kHelp = R"(usage:
       unless given
   vantage topic hz <topic> [<type>] [--window N] [--duration S] [--timeout S]
       prints the receive rate every second
+  vantage topic pub <topic> <type> [<values>] [-r HZ] [--once] [--times N] [--wait-matching S]
+                    [--qos-reliability ...] [--qos-durability ...]
+      publishes a message given as YAML, e.g.
+      vantage topic pub /cmd_vel geometry_msgs/msg/Twist '{linear: {x: 0.2}}' -r 10
 
 The domain is ROS_DOMAIN_ID (default 0); ROS_LOCALHOST_ONLY=1 keeps to loopback.
 )";
@@ -211,12 +217,62 @@ int hz(const Args& args) {
   return 0;
 }
 
+int pub(const Args& args) {
+  const std::string topic = args.positional(1, "topic name");
+  const std::string ros_type = args.positional(2, "message type");
+  const TypeOps* ops = find_message_type(ros_type);
+  if (ops == nullptr) {
+    throw CommandError("unknown message type '" + ros_type + "' (types look like geometry_msgs/msg/Twist)");
+  }
+  auto schema = idl::find_struct(ops->dds_type);
+  if (!schema) throw CommandError(schema.error().message);
+  const std::string text = args.positional().size() > 3 ? args.positional()[3] : "{}";
+  auto yaml = parse_yaml(text, "values");
+  if (!yaml) throw UsageError(yaml.error().message);
+  auto bytes = idl::from_yaml(**schema, *yaml);
+  if (!bytes) throw UsageError(bytes.error().message);
+  QoS qos = QoS::default_qos();
+  if (auto r = args.value("--qos-reliability")) {
+    if (*r == "best_effort") qos.best_effort();
+    else if (*r != "reliable") throw UsageError("--qos-reliability takes reliable or best_effort");
+  }
+  if (auto d = args.value("--qos-durability")) {
+    if (*d == "transient_local") qos.transient_local();
+    else if (*d != "volatile") throw UsageError("--qos-durability takes volatile or transient_local");
+  }
+  const double rate = args.number("-r", 1.0);
+  if (!(rate > 0)) throw UsageError("-r takes a rate in Hz above 0");
+  const long times = args.flag("--once") ? 1 : static_cast<long>(args.number("--times", 0));
+  CliNode cli("topic_pub");
+  install_signal_shutdown(cli.context_ptr());
+  GenericPublisher publisher(cli.node(), topic, std::string(ops->dds_type), qos);
+  // Like ros2 topic pub: wait a little for subscriptions so the first messages are not lost.
+  const auto wait_end = std::chrono::steady_clock::now() +
+                        std::chrono::milliseconds(static_cast<int>(args.number("--wait-matching", 2.0) * 1000));
+  while (publisher.subscription_count() == 0 && std::chrono::steady_clock::now() < wait_end && cli.context().ok()) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  const auto period = std::chrono::duration_cast<std::chrono::steady_clock::duration>(std::chrono::duration<double>(1.0 / rate));
+  auto next = std::chrono::steady_clock::now();
+  for (long n = 0; cli.context().ok() && (times == 0 || n < times); ++n) {
+    if (!publisher.publish(*bytes)) throw CommandError("DDS refused the message");
+    std::printf("publishing #%ld: %s\n", n + 1, text.c_str());
+    std::fflush(stdout);
+    if (times != 0 && n + 1 >= times) break;
+    next += period;
+    std::this_thread::sleep_until(next);
+  }
+  // Let reliable subscribers receive the last message before the writer goes away.
+  std::this_thread::sleep_for(std::chrono::milliseconds(200));
+  return 0;
+}
+
 }  // namespace
 
 int topic_command(const std::vector<std::string>& argv) {
   Args args(argv,
             {"--wait", "-n", "--truncate-length", "--timeout", "--qos-reliability",
-             "--qos-durability", "--window", "--duration"},
+             "--qos-durability", "--window", "--duration", "-r", "--times", "--wait-matching"},
             {"-t", "--once", "--no-arr", "--full-length"});
   if (args.help() || args.positional().empty()) {
     std::fputs(kHelp, args.help() ? stdout : stderr);
@@ -227,6 +283,7 @@ int topic_command(const std::vector<std::string>& argv) {
   if (sub == "info") return info(args);
   if (sub == "echo") return echo(args);
   if (sub == "hz") return hz(args);
+  if (sub == "pub") return pub(args);
   throw UsageError("unknown subcommand '" + sub + "'");
 }
 

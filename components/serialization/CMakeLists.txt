@@ -6,5 +6,6 @@ vantage_library(serialization
     src/idl_registry.cpp
     src/idl_schema.cpp
     src/cdr_codec.cpp
+    src/cdr_encoder.cpp
   PUBLIC_LIBS vantage::base
 )

@@ -4,7 +4,7 @@ vantage_test(vantage_framework_pubsub_test
   LIBS vantage::runtime
   ENVIRONMENT "ROS_DOMAIN_ID=41;ROS_LOCALHOST_ONLY=1")
 
-if(NOT VANTAGE_SKIP_BEHAVIOUR_TESTS)
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/behaviour/CMakeLists.txt AND NOT VANTAGE_SKIP_BEHAVIOUR_TESTS)
   add_subdirectory(behaviour)
 endif()
 

@@ -2,6 +2,9 @@
 #include <sensor_msgs/msg/laser_scan.hpp>
 #include <std_msgs/msg/string.hpp>
 #include <tf2_msgs/msg/tf_message.hpp>
+#include <yaml-cpp/yaml.h>
+
+#include <geometry_msgs/msg/twist.hpp>
 
 #include <vantage/serialization/cdr_codec.hpp>
 #include <vantage/serialization/interface_registry.hpp>
@@ -129,6 +132,54 @@ TEST(CdrCodecTest, ValidationRejectsMalformedSamples) {
   EXPECT_FALSE(ops.deserialize(bad_header.data(), bad_header.size(), &out));
   EXPECT_TRUE(ops.deserialize(bytes.data(), bytes.size(), &out));
   EXPECT_EQ(out.ranges().size(), 10u);
+}
+
+TEST(CdrEncoderTest, YamlValuesEncodeToTheGeneratedLayout) {
+  auto def = idl::find_struct("geometry_msgs::msg::dds_::Twist_");
+  ASSERT_TRUE(def.has_value());
+  auto bytes = idl::from_yaml(**def, YAML::Load("{linear: {x: 0.5}, angular: {z: -1.5}}"));
+  ASSERT_TRUE(bytes.has_value()) << bytes.error().message;
+  geometry_msgs::msg::Twist twist;
+  ASSERT_TRUE(type_ops<geometry_msgs::msg::Twist>().deserialize(bytes->data(), bytes->size(), &twist));
+  EXPECT_EQ(twist.linear().x(), 0.5);
+  EXPECT_EQ(twist.linear().y(), 0.0);
+  EXPECT_EQ(twist.angular().z(), -1.5);
+}
+
+TEST(CdrEncoderTest, LeftOutFieldsTakeTheirIdlDefaults) {
+  auto def = idl::find_struct("geometry_msgs::msg::dds_::Quaternion_");
+  ASSERT_TRUE(def.has_value());
+  auto bytes = idl::from_yaml(**def, YAML::Load("{}"));
+  ASSERT_TRUE(bytes.has_value());
+  geometry_msgs::msg::Quaternion q;
+  ASSERT_TRUE(type_ops<geometry_msgs::msg::Quaternion>().deserialize(bytes->data(), bytes->size(), &q));
+  EXPECT_EQ(q.w(), 1.0);
+  EXPECT_EQ(q.x(), 0.0);
+}
+
+TEST(CdrEncoderTest, SequencesStringsAndNestedStructs) {
+  auto def = idl::find_struct("sensor_msgs::msg::dds_::LaserScan_");
+  ASSERT_TRUE(def.has_value());
+  auto bytes = idl::from_yaml(**def, YAML::Load("{header: {frame_id: laser}, ranges: [1.5, 2.5]}"));
+  ASSERT_TRUE(bytes.has_value()) << bytes.error().message;
+  sensor_msgs::msg::LaserScan scan;
+  ASSERT_TRUE(type_ops<sensor_msgs::msg::LaserScan>().deserialize(bytes->data(), bytes->size(), &scan));
+  EXPECT_EQ(scan.header().frame_id(), "laser");
+  EXPECT_EQ(scan.ranges(), (std::vector<float>{1.5f, 2.5f}));
+}
+
+TEST(CdrEncoderTest, UnknownFieldsAndBadValuesAreNamed) {
+  auto def = idl::find_struct("geometry_msgs::msg::dds_::Twist_");
+  ASSERT_TRUE(def.has_value());
+  auto unknown = idl::from_yaml(**def, YAML::Load("{linear: {q: 1}}"));
+  ASSERT_FALSE(unknown.has_value());
+  EXPECT_NE(unknown.error().message.find("linear.q"), std::string::npos) << unknown.error().message;
+  auto bad = idl::from_yaml(**def, YAML::Load("{linear: {x: fast}}"));
+  ASSERT_FALSE(bad.has_value());
+  EXPECT_NE(bad.error().message.find("linear.x"), std::string::npos) << bad.error().message;
+  auto range_def = idl::find_struct("sensor_msgs::msg::dds_::RegionOfInterest_");
+  auto negative = idl::from_yaml(**range_def, YAML::Load("{x_offset: -1}"));
+  EXPECT_FALSE(negative.has_value());
 }
 
 TEST(CdrCodecTest, EverySchemaParses) {

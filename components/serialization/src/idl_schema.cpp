@@ -204,20 +204,28 @@ class Parser {
     return s;
   }
 
-  void skip_annotations() {
+  // Skips annotations; the value of a @default(value=...) is kept in `default_value`.
+  void skip_annotations(std::string* default_value = nullptr) {
     while (is("@")) {
       advance();
+      const bool is_default = tok_.kind == Token::Kind::kIdent && tok_.text == "default";
       if (tok_.kind == Token::Kind::kIdent) advance();
-      if (is("(")) {
-        int depth = 0;
-        do {
-          if (is("(")) ++depth;
-          if (is(")")) --depth;
-          advance();
-        } while (depth > 0 && tok_.kind != Token::Kind::kEnd);
-      }
+      if (!is("(")) continue;
+      int depth = 0;
+      std::string previous, before_previous;
+      do {
+        if (is("(")) ++depth;
+        if (is(")")) --depth;
+        if (is_default && default_value != nullptr && before_previous == "value" && previous == "=") {
+          *default_value = tok_.text;
+        }
+        before_previous = previous;
+        previous = tok_.text;
+        advance();
+      } while (depth > 0 && tok_.kind != Token::Kind::kEnd);
     }
   }
+
 
   Result<void, SchemaError> definition() {
     skip_annotations();
@@ -317,7 +325,8 @@ class Parser {
     def->name = name;
     while (!is("}")) {
       if (tok_.kind == Token::Kind::kEnd) return error("unterminated struct");
-      skip_annotations();
+      std::string default_value;
+      skip_annotations(&default_value);
       if (is("}")) break;
       auto type = type_spec();
       if (!type) return std::unexpected(type.error());
@@ -325,6 +334,7 @@ class Parser {
         if (tok_.kind != Token::Kind::kIdent) return error("expected a member name");
         Field field;
         field.name = tok_.text;
+        field.default_value = default_value;
         advance();
         auto full = array_dims(*type);
         if (!full) return std::unexpected(full.error());

@@ -5,9 +5,14 @@
 #include <cstddef>
 #include <cstdint>
 #include <string>
+#include <vector>
 
 #include <vantage/base/result.hpp>
 #include <vantage/serialization/idl_schema.hpp>
+
+namespace YAML {
+class Node;
+}
 
 namespace vantage::idl {
 
@@ -16,6 +21,7 @@ enum class CdrError {
   kTruncated,         ///< a field runs past the end of the payload
   kBadLength,         ///< a string or sequence length exceeds its bound or the payload
   kUnknownType,       ///< the schema is not known
+  kBadValue,          ///< (encoding) a value does not fit its field
 };
 
 /// Checks that the payload is a well-formed sample of `def`; the message names the field.
@@ -37,5 +43,10 @@ Result<std::string, CdrError> to_yaml(const StructDef& def, const std::uint8_t* 
 /// integers as strings (JSON numbers cannot hold them), floats in their shortest exact form.
 Result<std::string, CdrError> to_json(const StructDef& def, const std::uint8_t* data,
                                       std::size_t size);
+
+/// Encodes a sample from YAML (`ros2 topic pub` style: "{linear: {x: 0.5}, angular: {z: 0.1}}").
+/// Fields left out take their IDL default (or zero, empty); unknown keys and values that do not
+/// fit their field are errors naming the field.
+Result<std::vector<std::uint8_t>, CdrError> from_yaml(const StructDef& def, const YAML::Node& value);
 
 }  // namespace vantage::idl

@@ -34,6 +34,7 @@ struct TypeNode {
 struct Field {
   std::string name;
   std::shared_ptr<const TypeNode> type;
+  std::string default_value;  ///< from @default(value=...), as written; empty when none
 };
 
 struct StructDef {
