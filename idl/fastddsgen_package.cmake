@@ -5,14 +5,18 @@
 # deserializers only catch NotEnoughMemoryException; they are widened to catch every Fast CDR
 # exception so that one malformed sample cannot abort a subscriber.
 set(scratch ${OUT_ROOT}/_scratch/${PKG}/${KIND})
-file(REMOVE_RECURSE ${scratch})
-file(MAKE_DIRECTORY ${scratch} ${OUT_ROOT}/${PKG}/${KIND})
+# fastddsgen preprocesses into its temporary folder under each IDL's own file name: packages
+# generated in parallel with same-named types (geometry_msgs and vision_msgs Pose2D) need their
+# own temporary folder.
+set(temp ${OUT_ROOT}/_tmp/${PKG}/${KIND})
+file(REMOVE_RECURSE ${scratch} ${temp})
+file(MAKE_DIRECTORY ${scratch} ${temp} ${OUT_ROOT}/${PKG}/${KIND})
 set(files)
 foreach(type IN LISTS TYPES)
   list(APPEND files ${IDL_ROOT}/${PKG}/${KIND}/${type}.idl)
 endforeach()
 execute_process(
-  COMMAND ${FASTDDSGEN} -cs -replace -I ${IDL_ROOT} -d ${scratch} ${files}
+  COMMAND ${FASTDDSGEN} -cs -replace -t ${temp} -I ${IDL_ROOT} -d ${scratch} ${files}
   RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
 if(NOT rc EQUAL 0 OR err MATCHES "error")
   message(FATAL_ERROR "fastddsgen failed for ${PKG}/${KIND}:\n${out}\n${err}")
@@ -34,4 +38,4 @@ foreach(type IN LISTS TYPES)
     file(WRITE ${OUT_ROOT}/${PKG}/${KIND}/${type}${suffix} "${text}")
   endforeach()
 endforeach()
-file(REMOVE_RECURSE ${scratch})
+file(REMOVE_RECURSE ${scratch} ${temp})

@@ -14,10 +14,15 @@ function(vantage_test name)
   if(ARG_LABELS)
     list(APPEND properties LABELS "${ARG_LABELS}")
   endif()
+  gtest_discover_tests(${name} DISCOVERY_MODE PRE_TEST TEST_LIST ${name}_TESTS
+    PROPERTIES ${properties})
   if(ARG_ENVIRONMENT)
-    list(APPEND properties ENVIRONMENT "${ARG_ENVIRONMENT}")
+    # PROPERTIES would split "A=1;B=2" into separate arguments: set the list after discovery.
+    set(include_file ${CMAKE_CURRENT_BINARY_DIR}/${name}_environment.cmake)
+    file(WRITE ${include_file} "if(${name}_TESTS)\n  set_tests_properties(\${${name}_TESTS} "
+      "PROPERTIES ENVIRONMENT [==[${ARG_ENVIRONMENT}]==])\nendif()\n")
+    set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES ${include_file})
   endif()
-  gtest_discover_tests(${name} DISCOVERY_MODE PRE_TEST PROPERTIES ${properties})
 endfunction()
 
 # vantage_benchmark(<name> SOURCES ... LIBS ...): build/bin/vantage_bench_<name>.

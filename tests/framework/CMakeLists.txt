@@ -4,7 +4,7 @@ vantage_test(vantage_framework_pubsub_test
   LIBS vantage::runtime
   ENVIRONMENT "ROS_DOMAIN_ID=41;ROS_LOCALHOST_ONLY=1")
 
-if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/behaviour/CMakeLists.txt AND NOT VANTAGE_SKIP_BEHAVIOUR_TESTS)
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/behaviour/CMakeLists.txt)
   add_subdirectory(behaviour)
 endif()
 
@@ -22,3 +22,7 @@ vantage_test(vantage_framework_wire_test
   LIBS vantage::runtime
   ENVIRONMENT "ROS_DOMAIN_ID=43;ROS_LOCALHOST_ONLY=1"
   TIMEOUT 300)
+
+vantage_test(vantage_framework_convert_test
+  SOURCES convert_test.cpp
+  LIBS vantage::convert)

@@ -92,7 +92,10 @@ ComponentContainer::~ComponentContainer() {
 
 Result<LoadedComponent, ComponentError> ComponentContainer::load(const ComponentSpec& spec) {
   auto factory = loader_.factory(spec.class_name);
-  if (!factory) return std::unexpected(factory.error());
+  if (!factory) {
+    if (spec.source.empty()) return std::unexpected(factory.error());
+    return fail(factory.error().code, "{}: {}", spec.source, factory.error().message);
+  }
 
   NodeOptions options;
   options.context = context_;
@@ -100,33 +103,23 @@ Result<LoadedComponent, ComponentError> ComponentContainer::load(const Component
   options.node_namespace = spec.node_namespace;
   options.remappings = spec.remappings;
   // Order matters, later values win: container-wide values, then the sections of the
-  // parameter files that match the node, then the component's own values.
-  std::set<std::string> optional_sources;  // wildcard values a node need not declare
-  options.parameter_overrides = global_parameters_;
-  for (const auto& p : global_parameters_) optional_sources.insert(p.source);
-
-  std::unique_ptr<Node> node;
-  // The node name is known only once constructed when the spec leaves it to the component, so
-  // parameter-file sections are matched against the name and namespace given in the spec.
-  const std::string expected_fqn =
-      spec.name.empty() ? std::string() : join_name(spec.node_namespace.empty() ? "/" : spec.node_namespace, spec.name);
-  for (const auto& file : spec.parameter_files) {
+  // parameter files that match the node's name (known once the node is constructed, when the
+  // spec leaves it to the component), then the component's own values. Wildcard values are
+  // offered to every node, which need not declare them.
+  std::set<std::string> optional_sources;
+  if (!global_parameters_.empty()) {
+    options.parameter_files.push_back({"container parameters", {{"/**", global_parameters_}}});
+  }
+  options.parameter_files.insert(options.parameter_files.end(), spec.parameter_files.begin(),
+                                 spec.parameter_files.end());
+  for (const auto& file : options.parameter_files) {
     for (const auto& section : file.sections) {
-      const bool wildcard = section.node_pattern.find('*') != std::string::npos;
-      if (!wildcard && (expected_fqn.empty() || !node_pattern_matches(section.node_pattern, expected_fqn))) {
-        continue;
-      }
-      if (wildcard && !expected_fqn.empty() && !node_pattern_matches(section.node_pattern, expected_fqn)) {
-        continue;
-      }
-      for (const auto& p : section.parameters) {
-        options.parameter_overrides.push_back(p);
-        if (wildcard) optional_sources.insert(p.source);
-      }
+      if (section.node_pattern.find('*') == std::string::npos) continue;
+      for (const auto& p : section.parameters) optional_sources.insert(p.source);
     }
   }
-  options.parameter_overrides.insert(options.parameter_overrides.end(), spec.parameters.begin(),
-                                     spec.parameters.end());
+  options.parameter_overrides = spec.parameters;
+  std::unique_ptr<Node> node;
   try {
     node = (*factory)(options);
   } catch (const std::exception& e) {

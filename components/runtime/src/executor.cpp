@@ -94,19 +94,26 @@ void Executor::wait_idle(std::uint64_t seen, Duration timeout, Idle why) {
   idle_.store(Idle::kBusy, std::memory_order_release);
 }
 
-bool Executor::run_ready(bool lock_nodes) {
+std::unique_lock<std::mutex> Executor::lock_member(Node* node) {
+  // Membership and the callback lock are taken together under nodes_mutex_: remove_node() erases
+  // first and then waits for the callback lock, so once it returns no thread touches the node.
+  // A node whose callback runs on another thread is skipped; it is visited again next round.
+  std::lock_guard lock(nodes_mutex_);
+  if (std::find(nodes_.begin(), nodes_.end(), node) == nodes_.end()) return {};
+  return std::unique_lock(node->callback_mutex(), std::try_to_lock);
+}
+
+bool Executor::run_ready() {
   thread_local std::vector<std::shared_ptr<detail::Waitable>> waitables;
   thread_local std::vector<std::shared_ptr<Timer>> timers;
   std::unique_lock serial(run_mutex_, std::defer_lock);
   if (allow_inline_) serial.lock();
   bool ran = false;
   for (Node* node : nodes_snapshot()) {
-    std::unique_lock callbacks(node->callback_mutex(), std::defer_lock);
-    if (lock_nodes) {
-      if (!callbacks.try_lock()) continue;
-    } else {
-      callbacks.lock();
-    }
+    // The node may have been removed (and destroyed) since the snapshot: it is only touched once
+    // its callback lock is held while it is still a member, which remove_node() waits for.
+    std::unique_lock callbacks = lock_member(node);
+    if (!callbacks.owns_lock()) continue;
     waitables.clear();
     timers.clear();
     node->collect_ready(waitables, timers);
@@ -139,15 +146,15 @@ Duration Executor::time_to_next_wall_deadline() {
 
 bool Executor::spin_once(Duration timeout) {
   const std::uint64_t seen = signal_.generation();
-  if (run_ready(false)) return true;
+  if (run_ready()) return true;
   Duration wait = time_to_next_wall_deadline();
   if (wait.count() < 0 || wait > timeout) wait = timeout;
   wait_idle(seen, wait, Idle::kWaitingForCaller);
-  return run_ready(false);
+  return run_ready();
 }
 
 void Executor::spin_some() {
-  while (run_ready(false) && !should_stop()) {
+  while (run_ready() && !should_stop()) {
   }
 }
 
@@ -155,7 +162,10 @@ bool Executor::spin_until(const std::function<bool()>& done, Duration timeout) {
   const auto end = std::chrono::steady_clock::now() + timeout;
   while (!done()) {
     const auto now = std::chrono::steady_clock::now();
-    if (now >= end || should_stop()) return done();
+    if (now >= end || should_stop()) {
+      canceled_.store(false);
+      return done();
+    }
     spin_once(std::min<Duration>(end - now, std::chrono::milliseconds(50)));
   }
   return true;
@@ -167,13 +177,13 @@ SingleThreadedExecutor::SingleThreadedExecutor(std::shared_ptr<Context> context)
 }
 
 void SingleThreadedExecutor::spin() {
-  canceled_.store(false);
   while (!should_stop()) {
     const std::uint64_t seen = signal_.generation();
-    if (run_ready(false)) continue;
+    if (run_ready()) continue;
     if (should_stop()) break;
     wait_idle(seen, time_to_next_wall_deadline(), Idle::kSpinning);
   }
+  canceled_.store(false);
 }
 
 MultiThreadedExecutor::MultiThreadedExecutor(std::size_t threads, std::shared_ptr<Context> context)
@@ -181,11 +191,10 @@ MultiThreadedExecutor::MultiThreadedExecutor(std::size_t threads, std::shared_pt
       threads_(threads > 0 ? threads : std::max(2u, std::thread::hardware_concurrency())) {}
 
 void MultiThreadedExecutor::spin() {
-  canceled_.store(false);
   auto loop = [this] {
     while (!should_stop()) {
       const std::uint64_t seen = signal_.generation();
-      if (run_ready(true)) continue;
+      if (run_ready()) continue;
       if (should_stop()) break;
       Duration wait = time_to_next_wall_deadline();
       // Another thread may hold a node with pending work: look again soon.
@@ -197,6 +206,7 @@ void MultiThreadedExecutor::spin() {
   for (std::size_t i = 1; i < threads_; ++i) workers.emplace_back(loop);
   loop();
   for (auto& w : workers) w.join();
+  canceled_.store(false);
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -234,7 +244,7 @@ Time SimulationExecutor::now() const { return context_->sim_clock().now(); }
 bool SimulationExecutor::step(Time limit) {
   Clock& clock = context_->sim_clock();
   // Everything that is ready at the current time runs first, in node order.
-  while (run_ready(false)) {
+  while (run_ready()) {
     if (should_stop()) return false;
   }
   Time next(INT64_MAX);
@@ -253,7 +263,7 @@ bool SimulationExecutor::step(Time limit) {
     if (limit.nanoseconds() == INT64_MAX) {
       // No timer at all: only messages from outside can bring work.
       const std::uint64_t seen = signal_.generation();
-      if (!run_ready(false)) signal_.wait(seen, std::chrono::milliseconds(100));
+      if (!run_ready()) signal_.wait(seen, std::chrono::milliseconds(100));
       return true;
     }
     clock.set_time(limit);
@@ -266,7 +276,7 @@ bool SimulationExecutor::step(Time limit) {
     const auto target = std::chrono::steady_clock::now() + wall;
     while (std::chrono::steady_clock::now() < target && !should_stop()) {
       const std::uint64_t seen = signal_.generation();
-      if (run_ready(false)) continue;
+      if (run_ready()) continue;
       signal_.wait(seen, std::chrono::duration_cast<Duration>(target - std::chrono::steady_clock::now()));
     }
   }
@@ -278,20 +288,23 @@ bool SimulationExecutor::step(Time limit) {
 }
 
 void SimulationExecutor::run_until(Time t) {
-  canceled_.store(false);
   while (!should_stop() && now() < t) {
     if (!step(t)) break;
   }
-  while (run_ready(false) && !should_stop()) {
+  while (!should_stop() && run_ready()) {
   }
+  canceled_.store(false);
 }
 
 void SimulationExecutor::spin() {
-  canceled_.store(false);
   const Time end = options_.end_time.count() > 0 ? Time(options_.end_time.count()) : Time(INT64_MAX);
   while (!should_stop() && now() < end) {
     step(end);
   }
+  // Callbacks due exactly at the end time still run.
+  while (!should_stop() && run_ready()) {
+  }
+  canceled_.store(false);
 }
 
 }  // namespace vantage

@@ -11,6 +11,7 @@
 
 #include <vantage/executor.hpp>
 #include <vantage/logging.hpp>
+#include <vantage/parameter_file.hpp>
 #include <vantage/parameter_messages.hpp>
 
 namespace vantage {
@@ -45,6 +46,13 @@ std::string logger_name(const std::string& fqn) {
   return out;
 }
 
+std::vector<ParameterOverride> initial_values(const NodeOptions& options, std::string_view fqn) {
+  std::vector<ParameterOverride> values = parameters_for_node(options.parameter_files, fqn);
+  values.insert(values.end(), options.parameter_overrides.begin(),
+                options.parameter_overrides.end());
+  return values;
+}
+
 }  // namespace
 
 Node::Node(std::string_view default_name, const NodeOptions& options)
@@ -54,7 +62,7 @@ Node::Node(std::string_view default_name, const NodeOptions& options)
       fqn_(join_name(namespace_, name_)),
       remappings_(options.remappings),
       logger_(make_logger(logger_name(fqn_))),
-      parameters_(options.parameter_overrides) {
+      parameters_(initial_values(options, fqn_)) {
   validate_node_name(name_, namespace_);
   ParameterDescriptor sim_time;
   sim_time.description = "Read time from /clock (simulated time) instead of the system clock";
@@ -65,6 +73,14 @@ Node::Node(std::string_view default_name, const NodeOptions& options)
 }
 
 Node::~Node() {
+  // A node destroyed while still added to an executor leaves it first, so that the executor
+  // never visits freed memory.
+  Executor* executor = nullptr;
+  {
+    std::shared_lock lock(executor_mutex_);
+    executor = executor_;
+  }
+  if (executor != nullptr) executor->remove_node(*this);
   internal_entities_.clear();
 }
 

@@ -58,6 +58,11 @@ void flatten(const YAML::Node& node, const std::string& prefix, const std::strin
       flatten(kv.second, key + ".", origin, out, errors);
       continue;
     }
+    if (kv.second.IsNull()) {  // a null value has no position of its own: name the key's line
+      errors.push_back(fmt::format("{}: parameter '{}' has no value (null)",
+                                   yaml_location(origin, kv.first), key));
+      continue;
+    }
     auto value = yaml_to_parameter(kv.second, origin, key);
     if (!value) {
       errors.push_back(value.error().message);

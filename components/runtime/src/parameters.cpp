@@ -89,14 +89,21 @@ std::optional<ParameterValue> convert(const ParameterValue& value, ParameterType
   return std::nullopt;
 }
 
+// "a string", "an integer", "an integer array".
+std::string with_article(ParameterType type) {
+  const std::string name(to_string(type));
+  const bool vowel = !name.empty() && std::string_view("aeiou").find(name.front()) != std::string_view::npos;
+  return (vowel ? "an " : "a ") + name;
+}
+
 }  // namespace
 
 SetParameterResult ParameterStore::check(const std::string& name, const Entry& entry,
                                          const ParameterValue& value) const {
   const ParameterDescriptor& d = entry.descriptor;
   if (value.type() != entry.value.type()) {
-    return {false, fmt::format("parameter '{}' is a {}, got a {} ({})", name,
-                               to_string(entry.value.type()), to_string(value.type()),
+    return {false, fmt::format("parameter '{}' is {}, got {} ({})", name,
+                               with_article(entry.value.type()), with_article(value.type()),
                                value.to_string())};
   }
   if (d.floating_point_range) {
@@ -195,8 +202,8 @@ SetParameterResult ParameterStore::set(const std::string& name, const ParameterV
     }
     auto converted = convert(value, it->second.value.type());
     if (!converted) {
-      return {false, fmt::format("parameter '{}' is a {}, got a {} ({})", name,
-                                 to_string(it->second.value.type()), to_string(value.type()),
+      return {false, fmt::format("parameter '{}' is {}, got {} ({})", name,
+                                 with_article(it->second.value.type()), with_article(value.type()),
                                  value.to_string())};
     }
     if (auto ok = check(name, it->second, *converted); !ok.successful) return ok;

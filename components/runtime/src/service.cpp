@@ -1,6 +1,11 @@
 #include <atomic>
+#include <condition_variable>
 #include <deque>
 #include <map>
+#include <set>
+
+#include <fastdds/dds/publisher/DataWriterListener.hpp>
+#include <fastdds/rtps/common/InstanceHandle.h>
 
 #include <vantage/node.hpp>
 
@@ -32,7 +37,7 @@ struct DdsPair {
 
   bool create(Node& node, const std::string& read_topic, const TypeOps& read_type,
               const std::string& write_topic, const TypeOps& write_type,
-              dds::DataReaderListener* listener) {
+              dds::DataReaderListener* listener, dds::DataWriterListener* writer_listener = nullptr) {
     dds = node.context().dds();
     if (dds == nullptr) return false;
     std::string error;
@@ -44,7 +49,9 @@ struct DdsPair {
       return false;
     }
     const QoS qos = QoS::services();
-    writer = dds->publisher()->create_datawriter(wt, dds->writer_qos(qos, false));
+    writer = dds->publisher()->create_datawriter(
+        wt, dds->writer_qos(qos, false), writer_listener,
+        writer_listener ? dds::StatusMask::publication_matched() : dds::StatusMask::none());
     reader = dds->subscriber()->create_datareader(rt, dds->reader_qos(qos, false), listener,
                                                   dds::StatusMask::data_available());
     if (reader == nullptr || writer == nullptr) {
@@ -68,6 +75,7 @@ struct DdsPair {
       dds->subscriber()->delete_datareader(reader);
     }
     if (writer != nullptr) {
+      writer->set_listener(nullptr);
       dds->remove_local_endpoint(writer_endpoint);
       dds->publisher()->delete_datawriter(writer);
     }
@@ -87,13 +95,48 @@ struct DdsPair {
 
 }  // namespace
 
+// The readers a reply writer is matched with. A client's request can arrive before its reply
+// reader is matched with the service's writer (discovery of the two endpoints is independent);
+// a reply written then would be lost, so the service waits for the match, as rmw_fastrtps does.
+class MatchedReaders : public dds::DataWriterListener {
+ public:
+  void on_publication_matched(dds::DataWriter*, const dds::PublicationMatchedStatus& info) override {
+    rtps::GUID_t guid;
+    rtps::iHandle2GUID(guid, info.last_subscription_handle);
+    {
+      std::lock_guard lock(mutex_);
+      if (info.current_count_change > 0) {
+        readers_.insert(guid);
+      } else if (info.current_count_change < 0) {
+        readers_.erase(guid);
+      }
+    }
+    changed_.notify_all();
+  }
+
+  /// True when `reader` is matched, waiting at most `timeout` for it.
+  bool wait_for(const rtps::GUID_t& reader, std::chrono::milliseconds timeout) {
+    std::unique_lock lock(mutex_);
+    return changed_.wait_for(lock, timeout, [&] { return readers_.contains(reader); });
+  }
+
+ private:
+  std::mutex mutex_;
+  std::condition_variable changed_;
+  std::set<rtps::GUID_t> readers_;
+};
+
 // ---------------------------------------------------------------------------------------------
 struct ServiceBase::Impl : public dds::DataReaderListener {
   struct Request {
     std::shared_ptr<const void> message;
     std::function<void(std::shared_ptr<const void>)> local_reply;
     rtps::SampleIdentity identity;
+    /// The client named its reply reader (identity.writer_guid() is that reader).
+    bool names_reply_reader = false;
   };
+
+  static constexpr std::chrono::milliseconds kReplyMatchTimeout{100};
 
   ServiceBase& self;
   Node& node;
@@ -102,6 +145,7 @@ struct ServiceBase::Impl : public dds::DataReaderListener {
   const TypeOps& response_type;
   Handler handler;
   DdsPair pair;
+  MatchedReaders reply_readers;
   std::mutex mutex;
   std::deque<Request> queue;
   std::atomic<std::size_t> queued{0};
@@ -136,6 +180,7 @@ struct ServiceBase::Impl : public dds::DataReaderListener {
       // A ROS 2 client names its reply reader in the related identity; replies carry it back.
       if (info.related_sample_identity.writer_guid() != rtps::GUID_t::unknown()) {
         req.identity.writer_guid(info.related_sample_identity.writer_guid());
+        req.names_reply_reader = true;
       }
       push(std::move(req));
     }
@@ -152,7 +197,8 @@ ServiceBase::ServiceBase(Node& node, std::string name, const TypeOps& request_ty
   }
   impl_->registered = true;
   impl_->pair.create(node, dds_request_topic(impl_->name), request_type,
-                     dds_reply_topic(impl_->name), response_type, impl_.get());
+                     dds_reply_topic(impl_->name), response_type, impl_.get(),
+                     &impl_->reply_readers);
 }
 
 ServiceBase::~ServiceBase() {
@@ -176,6 +222,11 @@ bool ServiceBase::execute() {
   if (req.local_reply) {
     req.local_reply(std::move(response));
   } else if (impl_->pair.writer != nullptr) {
+    if (req.names_reply_reader &&
+        !impl_->reply_readers.wait_for(req.identity.writer_guid(), Impl::kReplyMatchTimeout)) {
+      impl_->node.logger().warn("service '{}': the client's reply reader is not matched yet; "
+                                "replying anyway", impl_->name);
+    }
     DdsSample sample{response.get(), nullptr};
     rtps::WriteParams params;
     params.related_sample_identity(req.identity);

@@ -149,7 +149,7 @@ TEST(ParameterStoreTest, SetRejectsUndeclaredWrongTypeOutOfRangeAndReadOnly) {
 
   const auto wrong_type = store.set("count", "seven");
   EXPECT_FALSE(wrong_type.successful);
-  EXPECT_THAT(wrong_type.reason, HasSubstr("'count' is a integer, got a string"));
+  EXPECT_THAT(wrong_type.reason, HasSubstr("'count' is an integer, got a string"));
 
   const auto int_out = store.set("count", -1);
   EXPECT_FALSE(int_out.successful);
@@ -636,7 +636,7 @@ TEST_F(RemoteParameterTest, RejectedSetsExitNonZeroWithTheReasonAndKeepTheValue)
   const std::vector<Case> cases = {
       {"count", "11", "out of range [0, 10]"},
       {"gain", "-0.5", "out of range [0, 1]"},
-      {"count", "many", "'count' is a integer, got a string"},
+      {"count", "many", "'count' is an integer, got a string"},
       {"frame", "map", "'frame' is read only"},
       {"use_sim_time", "true", "'use_sim_time' is read only"},
       {"label", "forbidden", "label 'forbidden' is not allowed"},

@@ -299,16 +299,12 @@ TEST(ServiceTest, EveryRequestOfShortLivedClientProcessesIsAnswered) {
   Node node(name, o);
   node.declare_parameter<int>("answer", 42);
   Spinner spinner(context, {&node});
-  int unanswered = 0;
   for (int i = 0; i < 20; ++i) {
     auto r =
         testing::run_vantage({"param", "get", "/" + name, "answer"}, {}, std::chrono::seconds(15));
-    if (r.exit_code != 0) {
-      ++unanswered;
-      ADD_FAILURE() << "call " << i << ": " << r;
-    }
+    ASSERT_EQ(r.exit_code, 0) << "call " << i << " of 20: " << r;  // the first loss is enough
+    EXPECT_THAT(r.out, ::testing::HasSubstr("Integer value is: 42"));
   }
-  EXPECT_EQ(unanswered, 0);
 }
 
 TEST(ServiceTest, ServiceIsCallableFromTheCli) {

@@ -37,7 +37,8 @@ class Executor {
   void add_node(Node& node);
   void remove_node(Node& node);
 
-  /// Runs callbacks until cancel() or the context shuts down.
+  /// Runs callbacks until cancel() or the context shuts down. A cancel() that comes before the
+  /// call ends it at once; each cancel() ends one spin.
   virtual void spin() = 0;
   /// Runs ready work once, waiting up to `timeout` for some; true when something ran.
   bool spin_once(Duration timeout);
@@ -57,9 +58,11 @@ class Executor {
  protected:
   enum class Idle : int { kBusy, kSpinning, kWaitingForCaller };
   void wait_idle(std::uint64_t seen, Duration timeout, Idle why);
-  /// One pass over the nodes; with `lock_nodes`, skips nodes whose callbacks are running on
-  /// another thread. Returns true when something ran.
-  bool run_ready(bool lock_nodes);
+  /// One pass over the nodes, skipping nodes whose callbacks are running on another thread and
+  /// nodes removed during the pass. Returns true when something ran.
+  bool run_ready();
+  /// The node's callback lock if it is still a member and not busy; otherwise an empty lock.
+  std::unique_lock<std::mutex> lock_member(Node* node);
   /// Time until the earliest timer deadline on a wall clock (negative: none).
   Duration time_to_next_wall_deadline();
   std::vector<Node*> nodes_snapshot();

@@ -28,6 +28,9 @@ struct NodeOptions {
   std::string name;                 ///< replaces the node's default name when not empty
   std::string node_namespace = "/";
   std::shared_ptr<Context> context;  ///< nullptr: Context::default_context()
+  /// Sections matching the node's fully qualified name apply, wildcard sections first, then
+  /// the specific ones; parameter_overrides win over all of them.
+  std::vector<ParameterFile> parameter_files;
   std::vector<ParameterOverride> parameter_overrides;
   std::vector<Remapping> remappings;
   /// Serve ~/get_parameters, ~/set_parameters, ~/list_parameters, ~/describe_parameters.

@@ -2,7 +2,8 @@
 // ROS 2 parameter files:
 //
 //   /robot:                 # optional namespace levels
-//     slam:                 # node name; "/**" matches every node, "*" one name level
+//     slam:                 # node name ("/robot/slam"); "/**" matches every node, "*" one
+//                           # name level; a name without namespace matches it in any namespace
 //       ros__parameters:
 //         particles: 30
 //         laser: {max_range: 30.0}   # nested maps give dotted names: laser.max_range
@@ -20,16 +21,6 @@
 #include <vantage/parameters.hpp>
 
 namespace vantage {
-
-struct ParameterFileSection {
-  std::string node_pattern;  ///< "/robot/slam", "/**", "slam" (any namespace)
-  std::vector<ParameterOverride> parameters;
-};
-
-struct ParameterFile {
-  std::string path;
-  std::vector<ParameterFileSection> sections;
-};
 
 ConfigResult<ParameterFile> load_parameter_file(const std::filesystem::path& path);
 /// Parses the same format from a YAML node (composition files embed it); `origin` names it.

@@ -81,6 +81,17 @@ struct ParameterOverride {
   std::string source;  ///< "config/slam.yaml:12" or "command line"
 };
 
+/// One node section of a ROS 2 parameter file (see parameter_file.hpp).
+struct ParameterFileSection {
+  std::string node_pattern;  ///< "/robot/slam", "/**", "slam" (any namespace)
+  std::vector<ParameterOverride> parameters;
+};
+
+struct ParameterFile {
+  std::string path;
+  std::vector<ParameterFileSection> sections;
+};
+
 struct SetParameterResult {
   bool successful = true;
   std::string reason;
