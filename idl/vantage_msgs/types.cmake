@@ -1,4 +1,4 @@
 # vantage_msgs: the project's own interfaces (idl/vantage_msgs/{msg,srv}/*.idl).
 set(vantage_msgs_msg AngleGridTile AngleGrid Panorama ObjectInView ObjectsInView Collision
-  GoalCandidate ExplorationDecision)
-set(vantage_msgs_srv CapturePanorama)
+  GoalCandidate ExplorationDecision PanoramaStatus NavigationStatus ExplorationStatus FusedObject FusedObjects)
+set(vantage_msgs_srv CapturePanorama SaveMap NavigateTo CancelNavigation)
