@@ -1,2 +1,5 @@
 # hw: pure libraries (no DDS) and, under components/, their framework adapters.
 add_subdirectory(sim)
+if(VANTAGE_BUILD_FRAMEWORK)
+  add_subdirectory(components)
+endif()

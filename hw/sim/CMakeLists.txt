@@ -6,6 +6,7 @@ vantage_library(sim
     src/object.cpp
     src/world.cpp
     src/world_loader.cpp
+    src/world_catalog.cpp
     src/drive.cpp
     src/laser.cpp
     src/textures.cpp

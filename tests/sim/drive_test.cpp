@@ -1,4 +1,5 @@
 #include <cmath>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -175,6 +176,72 @@ TEST(DriveTest, OdometryDriftIsASeededRandomWalk) {
   const double error = (odom_a.translation() - truth_a.translation()).norm();
   EXPECT_GT(error, 1e-4);
   EXPECT_LT(error, 1.0);  // 8 m of path with 1-2 % drift
+}
+
+TEST(DriveTest, CollisionEventNamesTheObstacle) {
+  const SimObject crate = testing::box("crate", "", {3.0, 2.0, 0.0}, 0.4, 2.0, 0.5);
+  Simulation sim = make_sim(testing::make_world(testing::room(6, 4), {crate}, Pose2{0.8, 2.0, 0.0}),
+                            quiet_options());
+  std::vector<CollisionEvent> events;
+  for (double t = 0.1; t <= 12.0; t += 0.1) {
+    // Into the crate first, then back off, turn around and into the west wall.
+    sim.command(t < 6.0 ? VelocityCommand{0.5, 0.0} : VelocityCommand{-0.5, 0.0});
+    for (const auto& e : sim.advance_to(Time::from_seconds(t), kOdometryOnly).collisions) {
+      events.push_back(e);
+    }
+  }
+  ASSERT_EQ(events.size(), 2u);
+  EXPECT_EQ(events[0].object, 0);
+  EXPECT_NEAR(events[0].pose.x, 2.8 - 0.2, 0.006);
+  EXPECT_EQ(events[1].object, -1);
+  EXPECT_NEAR(events[1].pose.x, 0.05 + 0.2, 0.006);
+  EXPECT_LT(events[0].stamp, events[1].stamp);
+}
+
+TEST(DriveTest, OdometryCovarianceMatchesTheSpreadOverSeeds) {
+  // Oracle: the empirical covariance of the odometry error over many seeds. The reported
+  // covariance is a first-order propagation of the drift model; its sampling error with 400
+  // runs is about 7 % on a variance, so 25 % is a 3.5 sigma band.
+  constexpr int kRuns = 400;
+  const World world = testing::make_world(testing::room(30, 30), {}, Pose2{15, 15, 0});
+  std::vector<Eigen::Vector3d> errors;
+  std::vector<double> velocity_errors;
+  Eigen::Matrix3d predicted = Eigen::Matrix3d::Zero();
+  double predicted_velocity_variance = 0.0;
+  for (int run = 0; run < kRuns; ++run) {
+    SimulationOptions o;
+    o.seed = 1000 + static_cast<std::uint64_t>(run);
+    Simulation sim = make_sim(world, o);
+    OdometrySample last;
+    for (double t = 0.1; t <= 10.0 + 1e-9; t += 0.1) {
+      sim.command({0.4, 0.3});
+      const StepOutput out = sim.advance_to(Time::from_seconds(t), kOdometryOnly);
+      if (!out.odometry.empty()) last = out.odometry.back();
+    }
+    const Pose2 truth = sim.start_pose().inverse() * last.ground_truth;
+    errors.emplace_back(last.pose.x - truth.x, last.pose.y - truth.y,
+                        angle_diff(last.pose.yaw, truth.yaw));
+    velocity_errors.push_back(last.linear_velocity - last.true_linear_velocity);
+    predicted += last.pose_covariance / kRuns;
+    predicted_velocity_variance += last.linear_velocity_variance / kRuns;
+  }
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+  for (const auto& e : errors) mean += e / kRuns;
+  Eigen::Matrix3d empirical = Eigen::Matrix3d::Zero();
+  for (const auto& e : errors) empirical += (e - mean) * (e - mean).transpose() / (kRuns - 1);
+  double velocity_variance = 0.0;
+  for (double e : velocity_errors) velocity_variance += e * e / kRuns;
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_GT(predicted(i, i), 0.0);
+    EXPECT_NEAR(empirical(i, i) / predicted(i, i), 1.0, 0.25) << "axis " << i;
+  }
+  // The correlations (x-yaw, y-yaw are strong on a curved path) agree as well.
+  const auto correlation = [](const Eigen::Matrix3d& c, int i, int j) {
+    return c(i, j) / std::sqrt(c(i, i) * c(j, j));
+  };
+  EXPECT_NEAR(correlation(empirical, 0, 2), correlation(predicted, 0, 2), 0.12);
+  EXPECT_NEAR(correlation(empirical, 1, 2), correlation(predicted, 1, 2), 0.12);
+  EXPECT_NEAR(velocity_variance / predicted_velocity_variance, 1.0, 0.25);
 }
 
 }  // namespace

@@ -6,6 +6,7 @@
 #include <vantage/sim/coco.hpp>
 #include <vantage/sim/simulation.hpp>
 #include <vantage/sim/world.hpp>
+#include <vantage/sim/world_catalog.hpp>
 
 #include "test_worlds.hpp"
 
@@ -246,6 +247,35 @@ TEST(ShippedWorldsTest, SmallHouseKeepsItsModels) {
   for (const char* c : {"bed", "chair", "couch", "tv", "refrigerator", "sports ball"}) {
     EXPECT_TRUE(classes.count(c)) << c;
   }
+}
+
+TEST(WorldCatalogTest, NamesAreShippedWorldsAndSlashesMakePaths) {
+  const std::filesystem::path root = VANTAGE_SOURCE_DIR "/config/worlds";
+  const auto names = list_worlds(root);
+  EXPECT_EQ(names,
+            (std::vector<std::string>{"aces", "aws_small_house", "intel_lab", "perch_office"}));
+  auto by_name = find_world("perch_office", root);
+  ASSERT_TRUE(by_name) << by_name.error().message;
+  EXPECT_EQ(*by_name, root / "perch_office");
+  // A folder outside the catalogue, given by path.
+  const auto dir = testing::temp_folder("catalog");
+  testing::write_room_map(dir, testing::room(3, 3));
+  auto by_path = find_world(dir.string(), root);
+  ASSERT_TRUE(by_path) << by_path.error().message;
+  EXPECT_EQ(*by_path, dir);
+  EXPECT_TRUE(World::load(*by_path).has_value());
+}
+
+TEST(WorldCatalogTest, UnknownWorldListsTheShippedOnes) {
+  const std::filesystem::path root = VANTAGE_SOURCE_DIR "/config/worlds";
+  auto unknown = find_world("perch_ofice", root);
+  ASSERT_FALSE(unknown);
+  EXPECT_EQ(unknown.error().code, SimError::kWorldFolder);
+  EXPECT_NE(unknown.error().message.find("unknown world 'perch_ofice'"), std::string::npos);
+  EXPECT_NE(unknown.error().message.find("perch_office"), std::string::npos);
+  auto not_a_world = find_world(VANTAGE_SOURCE_DIR "/config", root);
+  ASSERT_FALSE(not_a_world);
+  EXPECT_NE(not_a_world.error().message.find("not a world folder"), std::string::npos);
 }
 
 }  // namespace

@@ -110,7 +110,7 @@ SimResult<void> CameraOptions::validate() const {
   return {};
 }
 
-Camera::Camera(CameraOptions options, std::unique_ptr<const Textures> textures)
+Camera::Camera(CameraOptions options, std::shared_ptr<const Textures> textures)
     : options_(std::move(options)),
       intrinsics_(
           PinholeCamera::from_fov(options_.width, options_.height, options_.hfov, options_.vfov)),
@@ -121,7 +121,7 @@ Camera::~Camera() = default;
 
 SimResult<Camera> Camera::create(CameraOptions options) {
   if (auto ok = options.validate(); !ok) return std::unexpected(ok.error());
-  return Camera(std::move(options), std::make_unique<const Textures>(Textures::generate()));
+  return Camera(std::move(options), Textures::shared());
 }
 
 Eigen::Isometry3d Camera::optical_pose(const Pose2& base_pose) const {

@@ -70,7 +70,9 @@ Simulation::Simulation(World world, SimulationOptions options, Laser laser, Came
       pose_(start),
       odom_rng_(detail::mix64(options_.seed ^ 0x0D0E7)),
       laser_seed_(detail::mix64(options_.seed ^ 0x1A5E2)),
-      camera_key_(detail::mix64(options_.seed ^ 0xCA3E2A)) {}
+      camera_key_(detail::mix64(options_.seed ^ 0xCA3E2A)) {
+  if (options_.odometry.start_at_world_pose) odom_ = start;
+}
 
 void Simulation::command(const VelocityCommand& command) {
   command_ = command;
@@ -92,6 +94,23 @@ Pose2 Simulation::odom_at(Time t) const {
   return integrate_motion(odom_, odom_v_, odom_w_, to_seconds(t - step_start_));
 }
 
+Eigen::Matrix3d Simulation::odom_covariance_at(Time t) const {
+  if (!step_decided_) return odom_covariance_;
+  // The part of the step up to t: its motion and (random walk) its variances scale with f.
+  const double dt = to_seconds(step_);
+  const double f = to_seconds(t - step_start_) / dt;
+  const double d = odom_v_ * dt * f, a = odom_w_ * dt * f;
+  const double m = odom_.yaw + 0.5 * a;
+  const double c = std::cos(m), s = std::sin(m);
+  Eigen::Matrix3d F = Eigen::Matrix3d::Identity();
+  F(0, 2) = -d * s;
+  F(1, 2) = d * c;
+  Eigen::Matrix<double, 3, 2> G;
+  G << c, -0.5 * d * s, s, 0.5 * d * c, 0.0, 1.0;
+  const Eigen::Vector2d q(step_linear_variance_ * f, step_angular_variance_ * f);
+  return F * odom_covariance_ * F.transpose() + G * q.asDiagonal() * G.transpose();
+}
+
 void Simulation::decide_step() {
   const DriveOptions& d = options_.drive;
   const double dt = to_seconds(step_);
@@ -108,13 +127,13 @@ void Simulation::decide_step() {
   }
   if (v != 0.0) {
     const Pose2 end = integrate_motion(pose_, v, w, dt);
-    if (world_.disc_collides(end.translation(), d.radius, d.body_height)) {
+    if (const auto obstacle = world_.disc_contact(end.translation(), d.radius, d.body_height)) {
       v = 0.0;
       w = 0.0;
       if (!in_contact_) {
         in_contact_ = true;
         ++collisions_;
-        pending_collisions_.push_back({step_start_, pose_});
+        pending_collisions_.push_back({step_start_, pose_, *obstacle});
       }
     }
   }
@@ -124,12 +143,13 @@ void Simulation::decide_step() {
   const OdometryOptions& n = options_.odometry;
   const double dist = std::abs(v * dt), turn = std::abs(w * dt);
   double e_lin = 0.0, e_ang = 0.0;
+  step_linear_variance_ = n.linear_noise * n.linear_noise * dist;
+  step_angular_variance_ = n.angular_noise * n.angular_noise * turn +
+                           n.angular_per_linear_noise * n.angular_per_linear_noise * dist;
   if (dist > 0.0 || turn > 0.0) {
     std::normal_distribution<double> unit(0.0, 1.0);
-    e_lin = n.linear_noise * std::sqrt(dist) * unit(odom_rng_);
-    e_ang = std::sqrt(n.angular_noise * n.angular_noise * turn +
-                      n.angular_per_linear_noise * n.angular_per_linear_noise * dist) *
-            unit(odom_rng_);
+    e_lin = std::sqrt(step_linear_variance_) * unit(odom_rng_);
+    e_ang = std::sqrt(step_angular_variance_) * unit(odom_rng_);
   }
   odom_v_ = v + e_lin / dt;
   odom_w_ = w + e_ang / dt;
@@ -163,7 +183,20 @@ StepOutput Simulation::advance_to(Time t, const SensorDemand& demand) {
       if (next > step_start_ && !step_decided_) decide_step();
       if (t_odom == next) {
         if (demand.odometry) {
-          out.odometry.push_back({next, odom_at(next), odom_v_, odom_w_, pose_at(next)});
+          const double dt = to_seconds(step_);
+          OdometrySample sample;
+          sample.stamp = next;
+          sample.pose = odom_at(next);
+          sample.linear_velocity = odom_v_;
+          sample.angular_velocity = odom_w_;
+          sample.ground_truth = pose_at(next);
+          sample.true_linear_velocity = v_;
+          sample.true_angular_velocity = w_;
+          sample.pose_covariance = odom_covariance_at(next);
+          // The measured velocity of a step is its motion plus the step's error, over dt.
+          sample.linear_velocity_variance = step_linear_variance_ / (dt * dt);
+          sample.angular_velocity_variance = step_angular_variance_ / (dt * dt);
+          out.odometry.push_back(sample);
         }
         ++next_odom_;
       } else if (t_scan == next) {
@@ -191,6 +224,7 @@ StepOutput Simulation::advance_to(Time t, const SensorDemand& demand) {
     if (step_end <= t) {
       if (!step_decided_) decide_step();
       pose_ = pose_at(step_end);
+      odom_covariance_ = odom_covariance_at(step_end);
       odom_ = odom_at(step_end);
       step_start_ = step_end;
       step_decided_ = false;

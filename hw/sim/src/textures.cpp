@@ -49,6 +49,12 @@ void TextureTile::set(std::size_t i, float value) {
   texels[i] = static_cast<std::uint8_t>(std::clamp(std::lround(value / kUnit), 0L, 255L));
 }
 
+std::shared_ptr<const Textures> Textures::shared() {
+  static const std::shared_ptr<const Textures> textures =
+      std::make_shared<const Textures>(generate());
+  return textures;
+}
+
 Textures Textures::generate() {
   Textures t;
   std::mt19937_64 rng(0x5EED7E47u);

@@ -4,6 +4,7 @@
 
 #include <array>
 #include <cstdint>
+#include <memory>
 #include <vector>
 
 namespace vantage::sim {
@@ -54,6 +55,9 @@ struct Textures {
   std::vector<std::int8_t> noise;
 
   static Textures generate();
+  /// generate() once per process (the textures are fixed data from a fixed seed), shared by
+  /// every camera: creating a Camera costs no texture synthesis after the first.
+  static std::shared_ptr<const Textures> shared();
 };
 
 }  // namespace vantage::sim

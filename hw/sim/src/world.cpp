@@ -194,7 +194,8 @@ RayHit World::cast(const Eigen::Vector2d& origin, const Eigen::Vector2d& directi
   return hit;
 }
 
-bool World::disc_collides(const Eigen::Vector2d& centre, double radius, double body_height) const {
+std::optional<int> World::disc_contact(const Eigen::Vector2d& centre, double radius,
+                                       double body_height) const {
   const grid::GridGeometry& g = map_.geometry;
   const grid::CellIndex a = g.cell_at(centre - Eigen::Vector2d(radius, radius));
   const grid::CellIndex b = g.cell_at(centre + Eigen::Vector2d(radius, radius));
@@ -207,16 +208,18 @@ bool World::disc_collides(const Eigen::Vector2d& centre, double radius, double b
       const double dx = std::max(std::abs(centre.x() - m.x()) - half, 0.0);
       const double dy = std::max(std::abs(centre.y() - m.y()) - half, 0.0);
       if (dx * dx + dy * dy >= r2) continue;
-      if (solid(c)) return true;
-      bool hit = false;
+      if (solid(c)) return -1;
+      int hit = -1;
       for_each_object_in(c, [&](std::uint32_t id) {
         const SimObject& o = objects_[id];
-        if (!hit && o.z < body_height && o.footprint_distance(centre) < radius) hit = true;
+        if (hit < 0 && o.z < body_height && o.footprint_distance(centre) < radius) {
+          hit = static_cast<int>(id);
+        }
       });
-      if (hit) return true;
+      if (hit >= 0) return hit;
     }
   }
-  return false;
+  return std::nullopt;
 }
 
 SimResult<Pose2> World::choose_start(double clearance, std::uint64_t seed) const {

@@ -95,10 +95,10 @@ class Camera {
               RgbdImage& out) const;
 
  private:
-  Camera(CameraOptions options, std::unique_ptr<const Textures> textures);
+  Camera(CameraOptions options, std::shared_ptr<const Textures> textures);
   CameraOptions options_;
   PinholeCamera intrinsics_;
-  std::unique_ptr<const Textures> textures_;
+  std::shared_ptr<const Textures> textures_;  ///< immutable, shared by every camera
 };
 
 }  // namespace vantage::sim

@@ -43,6 +43,11 @@ struct OdometryOptions {
   double linear_noise = 0.01;              ///< m / sqrt(m)
   double angular_noise = 0.02;             ///< rad / sqrt(rad)
   double angular_per_linear_noise = 0.01;  ///< rad / sqrt(m)
+  /// The odom frame starts at the robot's start pose in the world frame instead of at the
+  /// robot (odometry then reads the start pose at first). A SLAM whose map frame starts at the
+  /// odom frame, as gmapping's does, then maps in the world frame, which makes its map, its
+  /// poses and its objects directly comparable with the world's ground truth.
+  bool start_at_world_pose = false;
 
   SimResult<void> validate() const;
 };

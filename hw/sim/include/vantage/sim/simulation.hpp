@@ -38,12 +38,23 @@ struct SimulationOptions {
 
 /// One odometry sample: the pose of base_link in `odom` (which starts at the start pose) and
 /// the measured velocities, plus the ground truth in the world frame (evaluation only).
+///
+/// pose_covariance is the first-order propagation of the drift model of OdometryOptions along
+/// the measured path (per physics step, travelled distance d and turned angle a with their
+/// variances; Jacobians of x' = x + d cos(yaw + a/2), y' = y + d sin(yaw + a/2), yaw' = yaw + a):
+/// the covariance of (x, y, yaw) of `pose` about the truth, in the odom frame, 0 at the start.
+/// The velocity variances are those of the measured velocities within the current physics step.
 struct OdometrySample {
   Time stamp;
-  Pose2 pose;                   ///< odom <- base_link
-  double linear_velocity = 0;   ///< m/s, base_link x (as measured: with drift noise)
-  double angular_velocity = 0;  ///< rad/s
-  Pose2 ground_truth;           ///< world <- base_link
+  Pose2 pose;                        ///< odom <- base_link
+  double linear_velocity = 0;        ///< m/s, base_link x (as measured: with drift noise)
+  double angular_velocity = 0;       ///< rad/s
+  Pose2 ground_truth;                ///< world <- base_link
+  double true_linear_velocity = 0;   ///< m/s, what the base really does (evaluation only)
+  double true_angular_velocity = 0;  ///< rad/s
+  Eigen::Matrix3d pose_covariance = Eigen::Matrix3d::Zero();  ///< (x m, y m, yaw rad)
+  double linear_velocity_variance = 0;                        ///< (m/s)^2
+  double angular_velocity_variance = 0;                       ///< (rad/s)^2
 };
 
 struct ScanSample {
@@ -59,7 +70,8 @@ struct CameraFrame {
 
 struct CollisionEvent {
   Time stamp;
-  Pose2 pose;  ///< world <- base_link where the robot was stopped
+  Pose2 pose;       ///< world <- base_link where the robot was stopped
+  int object = -1;  ///< the obstacle: index into World::objects(), or -1 for a wall
 };
 
 /// Which outputs a call wants; samples not wanted are skipped (not computed).
@@ -108,6 +120,8 @@ class Simulation {
   void decide_step();
   Pose2 pose_at(Time t) const;
   Pose2 odom_at(Time t) const;
+  /// Covariance of odom_at(t) (see OdometrySample::pose_covariance).
+  Eigen::Matrix3d odom_covariance_at(Time t) const;
   RgbdImage pooled_image();
   static Time sample_time(std::int64_t k, double rate);
 
@@ -127,6 +141,9 @@ class Simulation {
   Pose2 odom_;                      ///< odom <- base_link at step_start_
   double v_ = 0, w_ = 0;            ///< true velocity in this step
   double odom_v_ = 0, odom_w_ = 0;  ///< velocity as odometry measures it in this step
+  Eigen::Matrix3d odom_covariance_ = Eigen::Matrix3d::Zero();  ///< of odom_ at step_start_
+  double step_linear_variance_ = 0;   ///< of the travelled distance over the whole step, m^2
+  double step_angular_variance_ = 0;  ///< of the turned angle over the whole step, rad^2
   VelocityCommand command_;
   Time command_time_{0};
   bool has_command_ = false;

@@ -92,9 +92,15 @@ class World {
   RayHit cast(const Eigen::Vector2d& origin, const Eigen::Vector2d& direction, double max_range,
               double height) const;
 
-  /// Whether a disc (centre and radius in metres) overlaps a wall cell or the footprint of an
-  /// object whose base is below `body_height`.
-  bool disc_collides(const Eigen::Vector2d& centre, double radius, double body_height) const;
+  /// What a disc (centre and radius in metres) overlaps: nothing, a wall cell (-1) or the
+  /// footprint of an object whose base is below `body_height` (its index into objects()).
+  /// The first obstacle found is returned when the disc overlaps several.
+  std::optional<int> disc_contact(const Eigen::Vector2d& centre, double radius,
+                                  double body_height) const;
+  /// Whether the disc overlaps a wall cell or such an object footprint (see disc_contact).
+  bool disc_collides(const Eigen::Vector2d& centre, double radius, double body_height) const {
+    return disc_contact(centre, radius, body_height).has_value();
+  }
 
   /// A start pose in the largest connected free region where the disc of radius `clearance`
   /// fits, at a cell and yaw drawn from `seed` (same seed, same pose).
