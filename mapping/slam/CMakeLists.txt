@@ -13,14 +13,13 @@ vantage_library(slam
     src/depth_to_scan.cpp
   PUBLIC_LIBS vantage::base vantage::grid opencv_core
 )
-# Only vantage_grid's headers are used: with --as-needed a SLAM process does not load its map
-# I/O (OpenCV imgcodecs and everything it pulls in, about 45 MB of resident memory).
-target_link_options(vantage_slam PRIVATE -Wl,--as-needed)
 
 # The offline evaluation tool's logic (the vantage CLI verb `slam-eval`) and a standalone main.
 add_library(vantage_slam_tools SHARED tools/slam_eval.cpp)
 target_include_directories(vantage_slam_tools PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/tools)
-target_link_libraries(vantage_slam_tools PRIVATE vantage::slam vantage::grid opencv_core opencv_imgcodecs)
+# Map files through vantage_grid (PGM natively, PNG with libpng): the tool does not load OpenCV's
+# image codecs (about 45 MB of resident memory with GDAL, HDF5 and poppler behind them).
+target_link_libraries(vantage_slam_tools PRIVATE vantage::slam vantage::grid)
 vantage_warnings(vantage_slam_tools)
 add_library(vantage::slam_tools ALIAS vantage_slam_tools)
 

@@ -1,4 +1,8 @@
-# vantage_bench_slam: the Intel log end to end and the SLAM kernels. Linked --as-needed so that
-# the measured process, like a SLAM process, does not load OpenCV's image codecs.
+# vantage_bench_slam: the Intel log end to end and the SLAM kernels.
 vantage_benchmark(slam SOURCES slam_bench.cpp LIBS vantage::slam)
-target_link_options(vantage_bench_slam PRIVATE -Wl,--as-needed)
+# vantage_bench_slam_sim: SLAM on the simulated robot driving loops through intel_lab and aces
+# (steered by the planner's navigator on the ground-truth map), scored against the ground truth.
+if("hw" IN_LIST VANTAGE_MODULES AND "planner" IN_LIST VANTAGE_MODULES)
+  vantage_benchmark(slam_sim SOURCES slam_sim.cpp LIBS vantage::slam vantage::sim vantage::planner
+    vantage::grid)
+endif()

@@ -4,9 +4,8 @@
 #include <fstream>
 #include <vector>
 
-#include <opencv2/imgcodecs.hpp>
-
 #include <vantage/base/yaml_reader.hpp>
+#include <vantage/grid/image_io.hpp>
 
 namespace vantage::grid {
 
@@ -56,23 +55,21 @@ Result<MapFile, MapIoError> load_map(const std::filesystem::path& yaml_path) {
 
   std::filesystem::path image_path = *image;
   if (image_path.is_relative()) image_path = yaml_path.parent_path() / image_path;
-  const cv::Mat img = cv::imread(image_path.string(), cv::IMREAD_GRAYSCALE);
-  if (img.empty()) {
-    return fail(MapIoError::kImageMissing, "{}: cannot read image '{}' (missing or not an image)",
-                m.where("image"), image_path.string());
+  auto img = read_grey_image(image_path);
+  if (!img) {
+    return fail(MapIoError::kImageMissing, "{}: cannot read image '{}': {}", m.where("image"),
+                image_path.string(), img.error().message);
   }
-
   GridGeometry g;
   g.origin = {(*origin)[0], (*origin)[1]};
   g.resolution = *resolution;
-  g.width = img.cols;
-  g.height = img.rows;
+  g.width = img->width;
+  g.height = img->height;
   MapFile out{OccupancyGrid(g), std::filesystem::absolute(image_path)};
-  for (int row = 0; row < img.rows; ++row) {
-    const auto* px = img.ptr<std::uint8_t>(row);
-    const int y = img.rows - 1 - row;  // image row 0 is the top of the map
-    for (int x = 0; x < img.cols; ++x) {
-      const int value = px[x];
+  for (int row = 0; row < img->height; ++row) {
+    const int y = img->height - 1 - row;  // image row 0 is the top of the map
+    for (int x = 0; x < img->width; ++x) {
+      const int value = img->at(x, row);
       std::int8_t cell;
       if (*mode == "raw") {
         cell = value <= 100 ? static_cast<std::int8_t>(value) : kUnknown;
@@ -97,20 +94,22 @@ Result<MapFile, MapIoError> load_map(const std::filesystem::path& yaml_path) {
 
 Result<void, MapIoError> save_map(const OccupancyGrid& grid, const std::filesystem::path& base) {
   const GridGeometry& g = grid.geometry;
-  cv::Mat img(g.height, g.width, CV_8UC1);
+  GreyImage img(g.width, g.height);
   for (int y = 0; y < g.height; ++y) {
-    auto* px = img.ptr<std::uint8_t>(g.height - 1 - y);
+    const int row = g.height - 1 - y;
     for (int x = 0; x < g.width; ++x) {
       const std::int8_t v = grid.at({x, y});
-      px[x] = v < 0 ? 205 : (v >= 65 ? 0 : (v <= 25 ? 254 : 205));
+      img.at(x, row) = v < 0 ? 205 : (v >= 65 ? 0 : (v <= 25 ? 254 : 205));
     }
   }
   std::filesystem::path pgm = base;
   pgm += ".pgm";
   std::filesystem::path yaml = base;
   yaml += ".yaml";
-  if (!cv::imwrite(pgm.string(), img)) {
-    return fail(MapIoError::kWrite, "{}: cannot write map image", pgm.string());
+  if (auto written = write_pgm(img, pgm, PgmEncoding::kBinary,
+                               fmt::format("CREATOR: vantage save_map {:.3f} m/pix", g.resolution));
+      !written) {
+    return fail_from(MapIoError::kWrite, written.error());
   }
   std::ofstream out(yaml);
   out << fmt::format(

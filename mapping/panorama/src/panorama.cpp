@@ -190,6 +190,7 @@ Result<bool, PanoramaError> PanoramaBuilder::add_frame(const RgbdFrame& frame) {
   const double yaw = optical_axis_yaw(frame.camera_pose);
   if (have_frame_) swept_yaw_ += std::abs(angle_diff(yaw, last_yaw_));
   last_yaw_ = yaw;
+  last_stamp_ = std::max(last_stamp_, frame.stamp);
   have_frame_ = true;
   // A relative slack keeps frames taken exactly min_frame_spacing apart (up to rounding).
   if (frames_used_ > 0 && options_.min_frame_spacing > 0.0 &&
@@ -253,6 +254,7 @@ Result<Panorama, PanoramaError> PanoramaBuilder::finish() const {
   }
   Panorama out;
   out.stamp = first_stamp_;
+  out.end_stamp = std::max(first_stamp_, last_stamp_);
   out.frame_id = options_.frame_id;
   out.pose = centre_;
   out.projection = projection_;

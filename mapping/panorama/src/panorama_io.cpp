@@ -17,7 +17,6 @@ namespace {
 
 using E = PanoramaError;
 
-
 Result<void, PanoramaError> check_images(const Panorama& p) {
   const cv::Size size(p.projection.columns, p.projection.rows);
   if (p.rgb.type() != CV_8UC3 || p.rgb.size() != size || p.depth.type() != CV_16UC1 ||
@@ -80,6 +79,7 @@ Result<PanoramaFiles, PanoramaError> save_panorama(const Panorama& panorama,
       "  \"format\": \"vantage_panorama\",\n"
       "  \"version\": 1,\n"
       "  \"stamp_ns\": {},\n"
+      "  \"end_stamp_ns\": {},\n"
       "  \"frame_id\": {},\n"
       "  \"frame_count\": {},\n"
       "  \"pose\": {{\"translation\": [{}, {}, {}], \"rotation_xyzw\": [{}, {}, {}, {}]}},\n"
@@ -88,10 +88,10 @@ Result<PanoramaFiles, PanoramaError> save_panorama(const Panorama& panorama,
       "  \"rgb\": {},\n"
       "  \"depth\": {}\n"
       "}}\n",
-      panorama.stamp.nanoseconds(), json_quote(panorama.frame_id), panorama.frame_count, t.x(),
-      t.y(), t.z(), q.x(), q.y(), q.z(), q.w(), panorama.projection.columns,
-      panorama.projection.rows, panorama.projection.top, json_quote(files.rgb.filename().string()),
-      json_quote(files.depth.filename().string()));
+      panorama.stamp.nanoseconds(), panorama.end_stamp.nanoseconds(), json_quote(panorama.frame_id),
+      panorama.frame_count, t.x(), t.y(), t.z(), q.x(), q.y(), q.z(), q.w(),
+      panorama.projection.columns, panorama.projection.rows, panorama.projection.top,
+      json_quote(files.rgb.filename().string()), json_quote(files.depth.filename().string()));
   out.close();
   if (!out) return fail(E::kWrite, "{}: cannot write the metadata", files.metadata.string());
   return files;
@@ -117,11 +117,14 @@ Result<Panorama, PanoramaError> load_panorama(const std::filesystem::path& metad
     return fail(E::kMetadata, "{}: unsupported version {}", m.where("version"), *version);
   }
   auto stamp = meta(m.get<std::int64_t>("stamp_ns"));
+  if (!stamp) return std::unexpected(stamp.error());
+  // Files written before end_stamp_ns existed end where they start.
+  auto end_stamp = meta(m.get_or<std::int64_t>("end_stamp_ns", *stamp));
+  if (!end_stamp) return std::unexpected(end_stamp.error());
   auto frame_id = meta(m.get<std::string>("frame_id"));
   auto frame_count = meta(m.get<int>("frame_count"));
   auto rgb_name = meta(m.get<std::string>("rgb"));
   auto depth_name = meta(m.get<std::string>("depth"));
-  if (!stamp) return std::unexpected(stamp.error());
   if (!frame_id) return std::unexpected(frame_id.error());
   if (!frame_count) return std::unexpected(frame_count.error());
   if (!rgb_name) return std::unexpected(rgb_name.error());
@@ -170,6 +173,7 @@ Result<Panorama, PanoramaError> load_panorama(const std::filesystem::path& metad
 
   Panorama p;
   p.stamp = Time(*stamp);
+  p.end_stamp = Time(*end_stamp);
   p.frame_id = *frame_id;
   p.frame_count = *frame_count;
   p.pose = Eigen::Translation3d((*translation)[0], (*translation)[1], (*translation)[2]) *

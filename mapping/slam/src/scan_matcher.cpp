@@ -84,6 +84,16 @@ PreparedScan prepare_scan(const PlanarScan& scan, const Pose2& laser_mount,
   return out;
 }
 
+PreparedScan observed_part(const TileMap& map, const PreparedScan& scan, const Pose2& pose) {
+  PreparedScan out;
+  out.origin = scan.origin;
+  out.match.reserve(scan.match.size());
+  for (const PreparedScan::MatchBeam& beam : scan.match) {
+    if (map.cell(map.cell_at(pose.transform(beam.end))).known()) out.match.push_back(beam);
+  }
+  return out;
+}
+
 ScanMatcher::ScanMatcher(const MatcherOptions& options) : options_(options) {
   // exp(-x) on the squared distances (in cells^2) a kernel search can return, for the score.
   const double max_d2 = 2.0 * (options.kernel_size + 1) * (options.kernel_size + 1) + 1.0;

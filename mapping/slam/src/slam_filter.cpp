@@ -161,9 +161,10 @@ SlamResult<StepResult> SlamFilter::process(const Pose2& odom, const PlanarScan& 
   return result;
 }
 
-bool SlamFilter::propose(Particle& p, const Pose2& delta, const PreparedScan& scan,
+bool SlamFilter::propose(Particle& p, const Pose2& delta, const PreparedScan& full_scan,
                          long& evaluations) {
   if (options_.proposal == Proposal::kScanMatch) {
+    const PreparedScan& scan = full_scan;
     const Pose2 start = motion_.sample(p.pose, delta, rng_);
     const ScanMatcher::Match m = matcher_.optimize(p.map, scan, start);
     evaluations += m.evaluations + 1;
@@ -175,9 +176,20 @@ bool SlamFilter::propose(Particle& p, const Pose2& delta, const PreparedScan& sc
     return ok;
   }
 
+  const PreparedScan& scan = full_scan;
   const Pose2 start = motion_.sample(p.pose, delta, rng_);
-  const ScanMatcher::Match m = matcher_.optimize(p.map, scan, start);
+  ScanMatcher::Match m = matcher_.optimize(p.map, scan, start);
   evaluations += m.evaluations;
+  if (m.score > options_.minimum_score && !map_fixed_) {
+    // Refined on the beams that end in observed space: beams onto surface seen for the first
+    // time would otherwise pull the match towards poses that slide it onto mapped surface.
+    const PreparedScan seen = observed_part(p.map, full_scan, m.pose);
+    if (!seen.match.empty()) {
+      const ScanMatcher::Match refined = matcher_.optimize(p.map, seen, m.pose);
+      evaluations += refined.evaluations;
+      m.pose = refined.pose;
+    }
+  }
   if (!(m.score > options_.minimum_score)) {
     ++evaluations;
     p.pose = start;
@@ -188,7 +200,12 @@ bool SlamFilter::propose(Particle& p, const Pose2& delta, const PreparedScan& sc
   }
 
   // Poses on a grid around the match, weighted by likelihood x motion model (Grisetti et al.
-  // 2007, eq. 19-20); offsets are relative to the match.
+  // 2007, eq. 19-20); offsets are relative to the match. The likelihood counts only the beams
+  // that end, at the match, in space this particle's map has observed: beams onto surface seen
+  // for the first time would otherwise favour the samples that slide it onto mapped surface.
+  // (A fixed map does not grow from the matches: there the bias would not accumulate.)
+  const PreparedScan seen = map_fixed_ ? PreparedScan{} : observed_part(p.map, full_scan, m.pose);
+  const PreparedScan& evidence = seen.match.empty() ? full_scan : seen;
   const int nl = sample_half_width(options_.llsamplerange, options_.llsamplestep);
   const int na = sample_half_width(options_.lasamplerange, options_.lasamplestep);
   struct Sample {
@@ -207,7 +224,7 @@ bool SlamFilter::propose(Particle& p, const Pose2& delta, const PreparedScan& sc
                                      it * options_.lasamplestep);
         const Pose2 x{m.pose.x + offset.x(), m.pose.y + offset.y(),
                       normalize_angle(m.pose.yaw + offset.z())};
-        const double lw = matcher_.evaluate(p.map, scan, x).log_likelihood +
+        const double lw = matcher_.evaluate(p.map, evidence, x).log_likelihood +
                           motion_.log_density(p.pose, delta, x);
         samples.push_back({offset, lw});
         lmax = std::max(lmax, lw);

@@ -14,9 +14,9 @@
 
 #include <fmt/format.h>
 #include <fmt/ostream.h>
-#include <opencv2/imgcodecs.hpp>
 
 #include <vantage/base/yaml_reader.hpp>
+#include <vantage/grid/image_io.hpp>
 #include <vantage/grid/map_io.hpp>
 #include <vantage/slam/carmen_log.hpp>
 #include <vantage/slam/relations.hpp>
@@ -161,23 +161,22 @@ std::string line_metrics(std::string_view name, const RelationsReport& r) {
                      r.rot_std_deg);
 }
 
-bool write_png(const grid::OccupancyGrid& grid, const std::filesystem::path& path) {
+// The map for a look: black occupied (>= 50), white free, grey unknown.
+Result<void, grid::ImageIoError> write_map_png(const grid::OccupancyGrid& grid,
+                                               const std::filesystem::path& path) {
   const grid::GridGeometry& g = grid.geometry;
-  if (g.width <= 0 || g.height <= 0) return false;
-  cv::Mat img(g.height, g.width, CV_8UC1);
+  grid::GreyImage img(g.width, g.height);
   for (int y = 0; y < g.height; ++y) {
-    auto* px = img.ptr<std::uint8_t>(g.height - 1 - y);
     for (int x = 0; x < g.width; ++x) {
       const std::int8_t v = grid.at({x, y});
-      px[x] = v < 0 ? 205 : (v >= 50 ? 0 : 254);
+      img.at(x, g.height - 1 - y) = v < 0 ? 205 : (v >= 50 ? 0 : 254);
     }
   }
-  return cv::imwrite(path.string(), img);
+  return grid::write_png(img, path);
 }
 
 int run(const Args& a, std::ostream& out, std::ostream& err) {
-  // Resident memory before anything is read: the process's libraries (OpenCV's image codecs
-  // used for the map files bring about 45 MB).
+  // Resident memory before anything is read: the process's libraries.
   const double rss_at_start = current_rss_mb();
   SlamOptions options;
   if (a.config) {
@@ -301,8 +300,8 @@ int run(const Args& a, std::ostream& out, std::ostream& err) {
     fmt::print(err, "slam-eval: {}\n", saved.error().message);
     return kExitFailure;
   }
-  if (!write_png(map, a.out_dir / "map.png")) {
-    fmt::print(err, "slam-eval: cannot write {}\n", (a.out_dir / "map.png").string());
+  if (auto png = write_map_png(map, a.out_dir / "map.png"); !png) {
+    fmt::print(err, "slam-eval: {}\n", png.error().message);
     return kExitFailure;
   }
 
@@ -384,6 +383,17 @@ int slam_eval_main(int argc, char** argv, std::ostream& out, std::ostream& err) 
 
 int slam_eval_main(int argc, char** argv) {
   return slam_eval_main(argc, argv, std::cout, std::cerr);
+}
+
+int slam_eval_main(const std::vector<std::string>& args) {
+  std::vector<std::string> storage;
+  storage.reserve(args.size() + 1);
+  storage.emplace_back("slam-eval");
+  storage.insert(storage.end(), args.begin(), args.end());
+  std::vector<char*> argv;
+  for (std::string& a : storage) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  return slam_eval_main(static_cast<int>(storage.size()), argv.data(), std::cout, std::cerr);
 }
 
 }  // namespace vantage::slam

@@ -18,11 +18,15 @@
 // Exit codes: 0 success, 1 a file or run failed, 2 bad arguments.
 
 #include <ostream>
+#include <string>
+#include <vector>
 
 namespace vantage::slam {
 
 int slam_eval_main(int argc, char** argv);
 /// The same, writing its report to `out` and its errors to `err`.
 int slam_eval_main(int argc, char** argv, std::ostream& out, std::ostream& err);
+/// The arguments after the verb (the `vantage slam-eval ...` entry point).
+int slam_eval_main(const std::vector<std::string>& args);
 
 }  // namespace vantage::slam

@@ -1,7 +1,8 @@
 #pragma once
-// Maps in the ROS map_server format: a YAML file naming an image (PGM or PNG), the resolution,
-// the origin [x, y, yaw] of the lower-left pixel, `negate`, `occupied_thresh`, `free_thresh` and
-// `mode` (trinary, scale or raw). Image row 0 is the top of the map.
+// Maps in the ROS map_server format: a YAML file naming an image (PGM P2/P5 or PNG, decoded by
+// vantage/grid/image_io.hpp without OpenCV), the resolution, the origin [x, y, yaw] of the
+// lower-left pixel, `negate`, `occupied_thresh`, `free_thresh` and `mode` (trinary, scale or
+// raw). Image row 0 is the top of the map.
 
 #include <filesystem>
 #include <string>
@@ -13,7 +14,7 @@ namespace vantage::grid {
 
 enum class MapIoError {
   kYaml,          ///< the YAML file is missing, malformed or has bad keys
-  kImageMissing,  ///< the image file named by the YAML cannot be read
+  kImageMissing,  ///< the image named by the YAML cannot be read (missing, corrupt, not PGM/PNG)
   kUnsupported,   ///< valid but unsupported (a rotated origin)
   kWrite,         ///< an output file cannot be written
 };

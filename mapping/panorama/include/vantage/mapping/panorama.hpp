@@ -58,7 +58,8 @@ struct CylindricalProjection {
 };
 
 struct Panorama {
-  Time stamp;                                              ///< of the first frame stitched
+  Time stamp;      ///< of the first frame stitched
+  Time end_stamp;  ///< of the last frame given to the builder (the end of the capture window)
   std::string frame_id = "map";                            ///< the frame of `pose`
   Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();  ///< frame_id <- panorama frame
   CylindricalProjection projection;
@@ -160,6 +161,7 @@ class PanoramaBuilder {
   int tiles_across_ = 0;
   std::size_t frames_used_ = 0;
   Time first_stamp_;
+  Time last_stamp_;  // of the latest frame given, used or not
   bool have_frame_ = false;
   double last_yaw_ = 0.0;       // of the previous frame
   double last_used_yaw_ = 0.0;  // of the last used frame

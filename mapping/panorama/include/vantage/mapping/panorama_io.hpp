@@ -3,13 +3,13 @@
 // `<base>_depth.png` (16-bit cylinder distance in millimetres, 0 = no data).
 //
 // Metadata (JSON, read with the strict YAML reader so unknown keys are rejected):
-//   {"format": "vantage_panorama", "version": 1, "stamp_ns": <int>, "frame_id": "map",
-//    "frame_count": <int>,
+//   {"format": "vantage_panorama", "version": 1, "stamp_ns": <int>, "end_stamp_ns": <int>,
+//    "frame_id": "map", "frame_count": <int>,
 //    "pose": {"translation": [x, y, z], "rotation_xyzw": [x, y, z, w]},
 //    "projection": {"model": "cylindrical", "columns": <int>, "rows": <int>, "top": <number>,
 //                   "depth": "cylinder_distance_mm"},
 //    "rgb": "<base>_rgb.png", "depth": "<base>_depth.png"}
-// Image names are relative to the metadata file.
+// Image names are relative to the metadata file; a missing end_stamp_ns reads as stamp_ns.
 
 #include <filesystem>
 

@@ -37,6 +37,12 @@ struct MemoryComparison {
   std::size_t sparse_bytes = 0;     ///< occupied voxels only
 };
 
+/// Bytes of the colour and depth images PNG-encoded as save_panorama writes them (compression
+/// level 3).
+std::size_t png_bytes(const Panorama& panorama);
+
+/// The memory of `panoramas` against voxel grids over the space their points span. Time and
+/// memory grow with the pixels of all panoramas (one sort of a 64-bit key per pixel).
 Result<MemoryComparison, PanoramaError> compare_memory(std::span<const Panorama> panoramas,
                                                        const VoxelComparisonOptions& options = {});
 

@@ -5,7 +5,12 @@
 // For every beam the matcher looks, in a (2 kernel_size + 1)^2 window around the cell of the
 // beam's end point, for the occupied cell (TileMap::occupied) whose mean hit point is nearest to
 // the end point, at distance d. score = sum exp(-d^2 / sigma); log-likelihood = sum -d^2 / lsigma,
-// with -0.5 / lsigma for beams that find no cell. (GMapping also looks up a "free" cell in front
+// with -0.5 / lsigma for beams that find no cell in observed space. A beam whose end point cell
+// was never observed (a surface earlier scans did not see) carries no evidence about the pose: it
+// adds 0.95 to the score (a typical match) and nothing to the likelihood. GMapping counts it as a
+// miss, which pulls each match towards poses that slide new surface onto mapped surface; in
+// simulation, with a 270 degree laser, that bias made the heading lag ~10 % behind every turn.
+// (GMapping also looks up a "free" cell in front
 // of each candidate, but converts the offset to it like an absolute position, so the cell lies
 // about half the map away and rarely rejects anything. Checking the cell really in front of the
 // hit rejects the walls grazing beams see and made the Intel result worse: no such check here.)
@@ -95,6 +100,12 @@ class ScanMatcher {
   double exp_step_ = 1.0;
   std::vector<double> exp_table_;
 };
+
+/// The match beams of `scan` whose end point, with the robot at `pose`, lies in a cell `map` has
+/// observed (no rays). A beam ending where the map never looked (a surface earlier scans did not
+/// see) carries no evidence about the pose; matched as a miss it pulls the match towards poses
+/// that slide the new surface onto the mapped one, a bias that accumulates with every turn.
+PreparedScan observed_part(const TileMap& map, const PreparedScan& scan, const Pose2& pose);
 
 /// Adds `scan` with the robot at `pose` to `map`: every cell a ray crosses before its end cell
 /// is visited (a miss), the end cell of a ray that was not cropped gets a hit at the end point.

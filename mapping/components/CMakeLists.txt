@@ -1,0 +1,24 @@
+# The mapping components: SLAM, depth to scan, the angle-grid mapper, panorama capture and the
+# 3D map, in one plugin. The headers under include/ are for tests that need a component's class.
+vantage_component_library(vantage_mapping_components
+  SOURCES
+    slam_component.cpp
+    depth_to_scan_component.cpp
+    angle_grid_mapper_component.cpp
+    panorama_capture_component.cpp
+    panorama_map3d_component.cpp
+  CLASSES
+    vantage::mapping::Slam
+    vantage::mapping::DepthToScan
+    vantage::mapping::AngleGridMapper
+    vantage::mapping::PanoramaCapture
+    vantage::mapping::PanoramaMap3D
+  LIBS
+    vantage::slam
+    vantage::angle_grid
+    vantage::panorama
+    vantage::map3d
+    vantage::convert_mapping
+    vantage::tf
+)
+target_include_directories(vantage_mapping_components PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

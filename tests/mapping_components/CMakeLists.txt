@@ -1,0 +1,25 @@
+# Tests of the mapping components, in-process on simulated time, with the simulated robot of
+# vantage::sim behind the topics (and the follower that rebuilds the angle grid from them).
+if(NOT TARGET vantage_mapping_components OR NOT TARGET vantage_sim)
+  return()
+endif()
+find_package(octomap REQUIRED)
+vantage_test(vantage_mapping_components_test
+  SOURCES
+    sim_robot.cpp
+    angle_grid_follower_test.cpp
+    convert_mapping_test.cpp
+    angle_grid_mapper_test.cpp
+    panorama_capture_test.cpp
+    panorama_map3d_test.cpp
+  LIBS
+    vantage_mapping_components
+    vantage::runtime
+    vantage::tf
+    vantage::convert_mapping
+    vantage::sim
+    vantage::angle_grid
+    vantage::panorama
+    octomap
+    octomath
+    opencv_core)
