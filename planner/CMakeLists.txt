@@ -24,3 +24,8 @@ vantage_library(planner
   PUBLIC_LIBS vantage::base vantage::grid vantage::angle_grid
   PRIVATE_LIBS opencv_core opencv_imgproc
 )
+
+# The components (navigation, the exploration manager) need the framework.
+if(VANTAGE_BUILD_FRAMEWORK)
+  add_subdirectory(components)
+endif()

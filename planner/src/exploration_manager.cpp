@@ -46,6 +46,10 @@ std::string_view to_string(StopReason reason) {
       return "too_many_failures";
     case StopReason::kPlannerError:
       return "planner_error";
+    case StopReason::kCaptureFailed:
+      return "capture_failed";
+    case StopReason::kCanceled:
+      return "canceled";
   }
   return "unknown";
 }
@@ -141,17 +145,40 @@ ManagerAction ExplorationManager::capture_finished(Time now, const Pose2& pose) 
 ManagerAction ExplorationManager::plan(Time now, const Pose2& pose, const grid::OccupancyGrid& map,
                                        const mapping::DenseAngleGrid* angle_grid,
                                        std::span<const Eigen::Vector2d> reserved) {
+  PlanningMaps maps;
+  maps.map = &map;
+  maps.angle_grid = angle_grid;
+  maps.reserved = reserved;
+  return plan(now, pose, maps);
+}
+
+ManagerAction ExplorationManager::capture_failed(Time now, std::string_view why) {
+  if (state_ == MissionState::kFinished) return {};
+  detail::check(state_ == MissionState::kCapturing,
+                "ExplorationManager::capture_failed: no capture was asked for");
+  return stop(now, StopReason::kCaptureFailed, why);
+}
+
+ManagerAction ExplorationManager::cancel(Time now, std::string_view why) {
+  if (state_ == MissionState::kFinished) return {};
+  if (state_ == MissionState::kIdle) started_ = now;
+  return stop(now, StopReason::kCanceled, why);
+}
+
+ManagerAction ExplorationManager::plan(Time now, const Pose2& pose, const PlanningMaps& maps) {
   if (state_ == MissionState::kFinished) return {};
   detail::check(state_ == MissionState::kPlanning,
                 "ExplorationManager::plan: planning was not asked for");
+  detail::check(maps.map != nullptr, "ExplorationManager::plan: no map");
   track(pose);
   if (auto spent = budget_spent(now)) return stop(now, *spent, "");
   PlanningRequest request;
-  request.map = &map;
-  request.angle_grid = angle_grid;
+  request.map = maps.map;
+  request.angle_grid = maps.angle_grid;
+  request.label_uncertainty = maps.label_uncertainty;
   request.robot = pose;
   request.captures = captures_;
-  request.reserved = reserved;
+  request.reserved = maps.reserved;
   request.blacklist = blacklist_;
   auto decision = selector_->select(request);
   DecisionRecord record;

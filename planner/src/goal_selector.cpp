@@ -116,6 +116,15 @@ PlannerResult<void> check_request(const PlanningRequest& request, bool needs_ang
     return fail(PlannerError::kInvalidInput, "map of {}x{} cells holds {} values", g.width,
                 g.height, request.map->cells.size());
   }
+  if (const grid::OccupancyGrid* u = request.label_uncertainty; u != nullptr) {
+    const grid::GridGeometry& ug = u->geometry;
+    if (ug.width <= 0 || ug.height <= 0 || !(ug.resolution > 0.0) ||
+        u->cells.size() != ug.cell_count()) {
+      return fail(PlannerError::kInvalidInput,
+                  "label uncertainty grid of {}x{} cells holds {} values", ug.width, ug.height,
+                  u->cells.size());
+    }
+  }
   if (needs_angle_grid) {
     if (request.angle_grid == nullptr) {
       return fail(PlannerError::kInvalidInput, "this planner needs the angle grid");

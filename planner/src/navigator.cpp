@@ -41,6 +41,11 @@ PlannerResult<Navigator> Navigator::create(const NavigatorOptions& options) {
 }
 
 void Navigator::update_map(const grid::OccupancyGrid& map, Time) {
+  // A map that grew (a mapper's bounding box) moves the lattice: the path's cells are
+  // re-indexed through their centres so that they name the same places.
+  if (costmap_ && costmap_->geometry != map.geometry) {
+    for (grid::CellIndex& c : path_.cells) c = map.geometry.cell_at(costmap_->geometry.center(c));
+  }
   costmap_ = costmaps_.build(map);
   if (state_ == NavigationState::kActive &&
       path_blocked(*costmap_, path_, follower_.progress_index())) {

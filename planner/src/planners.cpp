@@ -58,4 +58,26 @@ GoalSelectorFactory builtin_goal_selectors() {
   return f;
 }
 
+GoalSelectorRegistry::GoalSelectorRegistry() : factory_(builtin_goal_selectors()) {}
+
+GoalSelectorRegistry& GoalSelectorRegistry::instance() {
+  static GoalSelectorRegistry registry;
+  return registry;
+}
+
+void GoalSelectorRegistry::add(std::string name, GoalSelectorMaker maker) {
+  const std::lock_guard lock(mutex_);
+  factory_.add(std::move(name), std::move(maker));
+}
+
+void GoalSelectorRegistry::extend(const std::function<void(GoalSelectorFactory&)>& extend) {
+  const std::lock_guard lock(mutex_);
+  extend(factory_);
+}
+
+GoalSelectorFactory GoalSelectorRegistry::factory() const {
+  const std::lock_guard lock(mutex_);
+  return factory_;
+}
+
 }  // namespace vantage::planner

@@ -56,6 +56,7 @@ class CsqmiGoalSelector final : public GoalSelector {
       const CsqmiSelectorOptions& options);
 
   std::string_view name() const override { return "csqmi"; }
+  bool needs_angle_grid() const override { return true; }
   PlannerResult<GoalDecision> select(const PlanningRequest& request) override;
 
   const CsqmiSelectorOptions& options() const { return options_; }

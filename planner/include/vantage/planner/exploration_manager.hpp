@@ -8,6 +8,7 @@
 // The caller drives it with events and carries out the action each returns:
 //   start()               -> kCapturePanorama
 //   capture_finished()    -> kPlan (or kStop: panorama budget)
+//   capture_failed()      -> kStop (the panorama could not be taken)
 //   plan(maps)            -> kNavigate (goal) or kStop (nothing left, planner error)
 //   navigation_finished() -> kCapturePanorama (reached) or kPlan (failed: blacklisted) or kStop
 //   update(pose)          -> kStop when the time or distance budget runs out, else kNone
@@ -56,6 +57,8 @@ enum class StopReason {
   kPanoramaBudget,
   kTooManyFailures,  ///< max_consecutive_failures navigation failures in a row
   kPlannerError,     ///< the planner rejected its input
+  kCaptureFailed,    ///< a panorama could not be captured
+  kCanceled,         ///< the mission was stopped from outside
 };
 std::string_view to_string(StopReason reason);
 
@@ -78,6 +81,17 @@ struct DecisionRecord {
   StopReason stop = StopReason::kNone;  ///< set when this decision ended the mission
 };
 
+/// What a planning step reads: the maps of one moment and the goals of other robots.
+struct PlanningMaps {
+  /// The flattened occupancy grid (-1 unknown, 0..100), frame `map`; required.
+  const grid::OccupancyGrid* map = nullptr;
+  /// The angle grid in the geometry of `map`; required by selectors that need it.
+  const mapping::DenseAngleGrid* angle_grid = nullptr;
+  /// Label uncertainty (0..100 %, -1 no data), frame `map`, any geometry; optional.
+  const grid::OccupancyGrid* label_uncertainty = nullptr;
+  std::span<const Eigen::Vector2d> reserved;  ///< goals held by other robots
+};
+
 /// Anything else that happened: captures, arrivals, failures, blacklisting, stops.
 struct MissionEvent {
   Time stamp;
@@ -96,6 +110,12 @@ class ExplorationManager {
   ManagerAction plan(Time now, const Pose2& pose, const grid::OccupancyGrid& map,
                      const mapping::DenseAngleGrid* angle_grid,
                      std::span<const Eigen::Vector2d> reserved = {});
+  /// The same with every input of a planning step; `maps.map` must be set.
+  ManagerAction plan(Time now, const Pose2& pose, const PlanningMaps& maps);
+  /// The panorama asked for could not be taken (`why` says what happened): the mission ends.
+  ManagerAction capture_failed(Time now, std::string_view why);
+  /// Ends the mission from outside (an operator, a supervisor); no-op once finished.
+  ManagerAction cancel(Time now, std::string_view why);
   ManagerAction navigation_finished(Time now, const Pose2& pose, bool reached,
                                     std::string_view why = {});
   /// Pose updates: distance driven and the time and distance budgets.

@@ -29,6 +29,10 @@ struct PlanningRequest {
   std::span<const Eigen::Vector2d> captures;   ///< past panorama positions, oldest first
   std::span<const Eigen::Vector2d> reserved;   ///< goals held by other robots
   std::span<const Eigen::Vector2d> blacklist;  ///< goals that proved unreachable
+  /// Optional: label uncertainty of the object map (perception's fusion), frame `map`, in its
+  /// own geometry (it need not match `map`): 0..100 = uncertainty in percent, -1 = no data.
+  /// Read by label-based gains; ignored by csqmi, frontier and nbv_lines.
+  const grid::OccupancyGrid* label_uncertainty = nullptr;
 };
 
 enum class CandidateStatus {
@@ -73,6 +77,8 @@ class GoalSelector {
  public:
   virtual ~GoalSelector() = default;
   virtual std::string_view name() const = 0;
+  /// Whether select() needs PlanningRequest::angle_grid (a caller waits for one).
+  virtual bool needs_angle_grid() const { return false; }
   /// Chooses the next goal. Fails only when the request is malformed (no map, an angle grid of
   /// another geometry ...); "nothing left to explore" is a decision, not a failure.
   virtual PlannerResult<GoalDecision> select(const PlanningRequest& request) = 0;

@@ -55,11 +55,15 @@ class Navigator {
                        const Pose2& laser_in_base);
 
   NavigationState state() const { return state_; }
+  /// The goal being driven to (or last driven to); empty after cancel().
+  const std::optional<Eigen::Vector2d>& goal() const { return goal_; }
   const Path& path() const { return path_; }
   const std::optional<Costmap>& costmap() const { return costmap_; }
   /// Why the last goal failed ("" otherwise).
   const std::string& failure() const { return failure_; }
   int replans() const { return replans_; }
+  /// Recoveries (turn in place, back off) spent on the current goal.
+  int recoveries() const { return follower_.recoveries(); }
 
  private:
   Navigator(const NavigatorOptions& options, CostmapBuilder costmaps, GlobalPlanner planner,

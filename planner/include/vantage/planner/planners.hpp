@@ -5,6 +5,7 @@
 
 #include <functional>
 #include <memory>
+#include <mutex>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -48,5 +49,27 @@ class GoalSelectorFactory {
 
 /// A factory holding csqmi, frontier and nbv_lines.
 GoalSelectorFactory builtin_goal_selectors();
+
+/// The selectors of the process: builtin_goal_selectors() plus what other modules added, the
+/// factory a component (the exploration manager) makes its selector from. A module adds its
+/// selectors before that component is created, e.g. perception's label planners:
+///   GoalSelectorRegistry::instance().extend(
+///       [&](GoalSelectorFactory& f) { perception::add_label_planners(f, options); });
+/// Thread safe.
+class GoalSelectorRegistry {
+ public:
+  static GoalSelectorRegistry& instance();
+  /// Registers (or replaces) the maker of `name`.
+  void add(std::string name, GoalSelectorMaker maker);
+  /// Runs `extend` on the registry's factory (for functions that add to a factory).
+  void extend(const std::function<void(GoalSelectorFactory&)>& extend);
+  /// A copy of the factory as it is now.
+  GoalSelectorFactory factory() const;
+
+ private:
+  GoalSelectorRegistry();
+  mutable std::mutex mutex_;
+  GoalSelectorFactory factory_;
+};
 
 }  // namespace vantage::planner
