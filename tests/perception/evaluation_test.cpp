@@ -86,6 +86,27 @@ TEST(EvaluationTest, IouThresholdIsInclusive) {
             0u);
 }
 
+TEST(EvaluationTest, CenterMarginMatchesAThinObjectWhoseIouIsLow) {
+  // A TV 8 cm thick, turned by 90 degrees, seen as a box three voxels thick around it.
+  const Box3 tv{{14.45, -2.2, 1.05}, {0.08, 1.0, 0.6}, std::numbers::pi / 2};
+  const Box3 seen{{14.4, -2.25, 1.1}, {1.1, 0.2, 0.9}, 0.0};
+  const std::vector<GroundTruthObject> truth = {{"tv", "tv", tv}};
+  ASSERT_LT(box_iou(seen, tv), 0.25);
+  EXPECT_EQ(evaluate_objects(std::vector{fused("tv", seen, 1.0)}, truth, {}).true_positives, 0u);
+  EvaluationOptions margin;
+  margin.center_margin = 0.2;
+  EXPECT_EQ(evaluate_objects(std::vector{fused("tv", seen, 1.0)}, truth, margin).true_positives,
+            1u);
+  // The grown box is taken in the object's own frame: 0.25 m behind the screen is outside.
+  const Box3 behind{{14.45, -2.2 + 0.04 + 0.25, 1.05}, {0.1, 0.1, 0.1}, 0.0};
+  EXPECT_FALSE(center_within(behind.center, tv, 0.2));
+  EXPECT_EQ(evaluate_objects(std::vector{fused("tv", behind, 1.0)}, truth, margin).true_positives,
+            0u);
+  // The class still has to agree.
+  EXPECT_EQ(evaluate_objects(std::vector{fused("chair", seen, 1.0)}, truth, margin).true_positives,
+            0u);
+}
+
 TEST(EvaluationTest, EmptyInputsGiveZeroRatios) {
   const auto none = evaluate_objects({}, {}, EvaluationOptions());
   EXPECT_EQ(none.true_positives, 0u);

@@ -65,6 +65,13 @@ double box_iou(const Box3& a, const Box3& b) {
   return uni > 0.0 ? inter / uni : 0.0;
 }
 
+bool center_within(const Eigen::Vector3d& point, const Box3& box, double margin) {
+  const Eigen::Vector3d d = point - box.center;
+  const double c = std::cos(box.yaw), s = std::sin(box.yaw);
+  const Eigen::Vector3d local(c * d.x() + s * d.y(), -s * d.x() + c * d.y(), d.z());
+  return (local.cwiseAbs() - box.size / 2.0).maxCoeff() <= margin;
+}
+
 EvaluationResult evaluate_objects(std::span<const FusedObject> fused,
                                   std::span<const GroundTruthObject> truth,
                                   const EvaluationOptions& options) {
@@ -83,7 +90,10 @@ EvaluationResult evaluate_objects(std::span<const FusedObject> fused,
       if (taken[t]) continue;
       if (options.match_class && fused[f].class_name != truth[t].class_name) continue;
       const double iou = box_iou(fused[f].box, truth[t].box);
-      if (iou >= options.iou_threshold && iou > best) {
+      const bool overlaps = iou >= options.iou_threshold ||
+                            (options.center_margin > 0.0 &&
+                             center_within(fused[f].box.center, truth[t].box, options.center_margin));
+      if (overlaps && iou > best) {
         best = iou;
         best_t = t;
       }

@@ -3,6 +3,7 @@
 #include <cstdint>
 #include <cstdio>
 #include <cstdlib>
+#include <limits>
 #include <numbers>
 
 #include <vantage/grid/line_iterator.hpp>
@@ -66,6 +67,63 @@ LabelUncertaintyMap label_uncertainty_map(const LabelMap& map, const grid::GridG
     out.values[i] = std::max(out.values[i], static_cast<float>(voxel_uncertainty(labels)));
   }
   return out;
+}
+
+grid::OccupancyGrid uncertainty_to_grid(const LabelUncertaintyMap& uncertainty) {
+  check(uncertainty.values.size() == uncertainty.geometry.cell_count(),
+        "uncertainty_to_grid: values and geometry differ in size");
+  grid::OccupancyGrid out(uncertainty.geometry, grid::kFree);
+  for (std::size_t i = 0; i < out.cells.size(); ++i) {
+    const double u = std::clamp(static_cast<double>(uncertainty.values[i]), 0.0, 1.0);
+    out.cells[i] = static_cast<std::int8_t>(std::lround(100.0 * u));
+  }
+  return out;
+}
+
+LabelUncertaintyMap uncertainty_from_grid(const grid::OccupancyGrid& percent,
+                                          const grid::GridGeometry& geometry) {
+  check(percent.cells.size() == percent.geometry.cell_count(),
+        "uncertainty_from_grid: cells and geometry differ in size");
+  LabelUncertaintyMap out;
+  out.geometry = geometry;
+  out.values.assign(geometry.cell_count(), 1.0f);
+  for (int y = 0; y < geometry.height; ++y) {
+    for (int x = 0; x < geometry.width; ++x) {
+      const grid::CellIndex source = percent.geometry.cell_at(geometry.center({x, y}));
+      const int v = percent.value_or(source, grid::kUnknown);
+      if (v >= 0) out.values[geometry.linear({x, y})] = std::min(100, v) / 100.0f;
+    }
+  }
+  return out;
+}
+
+grid::GridGeometry label_map_bounds(const LabelMap& map, double resolution, double margin) {
+  check(resolution > 0.0 && margin >= 0.0, "label_map_bounds: resolution > 0, margin >= 0");
+  const double s = map.options().voxel_size;
+  Eigen::Vector2d lo(std::numeric_limits<double>::infinity(),
+                     std::numeric_limits<double>::infinity());
+  Eigen::Vector2d hi = -lo;
+  const auto extend = [&](double x, double y) {
+    lo = lo.cwiseMin(Eigen::Vector2d(x, y));
+    hi = hi.cwiseMax(Eigen::Vector2d(x + s, y + s));
+  };
+  for (const std::int64_t packed : map.observed_columns()) {
+    const auto x = static_cast<std::int32_t>(packed >> 32);
+    const auto y = static_cast<std::int32_t>(static_cast<std::uint32_t>(packed & 0xffffffff));
+    extend(x * s, y * s);
+  }
+  for (const auto& [key, labels] : map.voxels()) extend(key.x * s, key.y * s);
+  grid::GridGeometry g;
+  g.resolution = resolution;
+  if (!(lo.x() <= hi.x())) return g;
+  lo -= Eigen::Vector2d::Constant(margin);
+  hi += Eigen::Vector2d::Constant(margin);
+  const Eigen::Vector2d first(std::floor(lo.x() / resolution), std::floor(lo.y() / resolution));
+  const Eigen::Vector2d last(std::ceil(hi.x() / resolution), std::ceil(hi.y() / resolution));
+  g.origin = first * resolution;
+  g.width = static_cast<int>(last.x() - first.x());
+  g.height = static_cast<int>(last.y() - first.y());
+  return g;
 }
 
 FusionResult<void> ViewGainOptions::validate() const {

@@ -2,7 +2,8 @@
 // Object-level evaluation of fused objects against the ground-truth objects of a world.
 //
 // A fused object matches a ground-truth object when their 3D IoU is at least `iou_threshold`
-// (0.25) and, with `match_class`, they have the same class. Matching is one-to-one and greedy:
+// (0.25), or with `center_margin` when the fused centre lies in the grown ground-truth box, and,
+// with `match_class`, they have the same class. Matching is one-to-one and greedy:
 // fused objects in decreasing confidence each take the unmatched ground-truth object of highest
 // IoU. precision = TP / (TP + FP), recall = TP / (TP + FN), F1 their harmonic mean; each is 0
 // when its denominator is 0.
@@ -29,7 +30,14 @@ double box_iou(const Box3& a, const Box3& b);
 struct EvaluationOptions {
   double iou_threshold = 0.25;
   bool match_class = true;
+  /// Metres; > 0: a fused object whose centre lies inside the ground-truth box grown by this
+  /// margin on every side also matches, whatever its IoU (thin objects, a TV or a racket, have
+  /// a low IoU with any box a few voxels thick). 0: IoU only.
+  double center_margin = 0.0;
 };
+
+/// True when `point` lies inside `box` grown by `margin` metres on every side.
+bool center_within(const Eigen::Vector3d& point, const Box3& box, double margin);
 
 struct ObjectMatch {
   std::size_t fused = 0;  ///< index into the fused objects

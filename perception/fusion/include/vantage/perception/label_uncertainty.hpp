@@ -43,6 +43,20 @@ struct LabelUncertaintyMap {
 /// The label-uncertainty map of `map` on a grid of the given geometry (frame `map` = grid frame).
 LabelUncertaintyMap label_uncertainty_map(const LabelMap& map, const grid::GridGeometry& geometry);
 
+/// The uncertainty map as an occupancy grid of percentages (0..100, rounded), the form it takes
+/// on the wire (nav_msgs/OccupancyGrid on /label_uncertainty): 100 = unseen or contradictory.
+grid::OccupancyGrid uncertainty_to_grid(const LabelUncertaintyMap& uncertainty);
+
+/// An uncertainty map on `geometry` sampled from such a grid at the cell centres (nearest
+/// cell): value / 100; cells outside the grid or with a negative value (unknown) are unseen (1).
+LabelUncertaintyMap uncertainty_from_grid(const grid::OccupancyGrid& percent,
+                                          const grid::GridGeometry& geometry);
+
+/// The smallest grid of cells of `resolution` (metres, cells aligned to multiples of it) that
+/// holds every seen column and labelled voxel of `map`, grown by `margin` metres on each side;
+/// width 0 for an empty map.
+grid::GridGeometry label_map_bounds(const LabelMap& map, double resolution, double margin);
+
 struct ViewGainOptions {
   double hfov = 6.283185307179586;   ///< radians; 2 pi = a panorama
   double min_range = 0.8;            ///< metres (Xtion depth range)
