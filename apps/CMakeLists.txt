@@ -5,8 +5,29 @@ add_executable(vantage
   vantage/run_command.cpp
   vantage/component_command.cpp
   vantage/topic_command.cpp
-  vantage/param_command.cpp)
+  vantage/param_command.cpp
+  vantage/sim_command.cpp
+  vantage/slam_eval_command.cpp)
 target_link_libraries(vantage PRIVATE vantage::runtime)
+# vantage slam-eval, when the mapping module is built.
+target_link_libraries(vantage PRIVATE $<TARGET_NAME_IF_EXISTS:vantage_slam_tools>)
+target_compile_definitions(vantage PRIVATE $<$<TARGET_EXISTS:vantage_slam_tools>:VANTAGE_WITH_SLAM>)
 vantage_warnings(vantage)
 # Components a user runs with `vantage run` are built with the tool.
 add_dependencies(vantage vantage_demo_components)
+# vantage sim (render, worlds) and the simulated robot's component, when hw is built.
+if(TARGET vantage_sim)
+  target_link_libraries(vantage PRIVATE vantage::sim)
+  target_compile_definitions(vantage PRIVATE VANTAGE_WITH_SIM
+    VANTAGE_CONFIG_DIR="${PROJECT_SOURCE_DIR}/config")
+  add_dependencies(vantage vantage_hw_components)
+endif()
+# vantage explore: the simulated mission, when every module is built.
+if(TARGET vantage_sim AND TARGET vantage_convert_perception AND TARGET vantage_planner_components)
+  target_sources(vantage PRIVATE vantage/explore_command.cpp vantage/mission_report.cpp)
+  target_link_libraries(vantage PRIVATE vantage::convert vantage::convert_perception
+    vantage::fusion vantage::grid opencv_imgproc opencv_imgcodecs)
+  target_compile_definitions(vantage PRIVATE VANTAGE_WITH_EXPLORE)
+  add_dependencies(vantage vantage_mapping_components vantage_planner_components
+    vantage_perception_components)
+endif()

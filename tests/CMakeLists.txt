@@ -40,14 +40,26 @@ if(VANTAGE_BUILD_TESTS)
   add_subdirectory(grid)
   if(VANTAGE_BUILD_FRAMEWORK)
     add_subdirectory(framework)
-    if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/tf/CMakeLists.txt)
-      add_subdirectory(tf)
+    add_subdirectory(tf)
+    # Each module's components, when the module is built.
+    foreach(folder_and_target
+        hw_components:vantage_hw_components
+        mapping_components:vantage_mapping_components
+        slam_components:vantage_mapping_components
+        planner_components:vantage_planner_components
+        perception_components:vantage_perception_components)
+      string(REPLACE ":" ";" pair ${folder_and_target})
+      list(GET pair 0 folder)
+      list(GET pair 1 target)
+      if(TARGET ${target})
+        add_subdirectory(${folder})
+      endif()
+    endforeach()
+    # The tool's mission (vantage explore), when every module is built.
+    if(TARGET vantage_planner_components AND TARGET vantage_perception_components AND
+       TARGET vantage_hw_components)
+      add_subdirectory(apps)
     endif()
-    add_subdirectory(mapping_components)
-    add_subdirectory(hw_components)
-    add_subdirectory(perception_components)
-    add_subdirectory(slam_components)
-    add_subdirectory(planner_components)
   endif()
   set(module_tests)
   if("hw" IN_LIST VANTAGE_MODULES)

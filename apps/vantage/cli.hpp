@@ -68,5 +68,8 @@ int container_command(const std::vector<std::string>& args);
 int component_command(const std::vector<std::string>& args);
 int topic_command(const std::vector<std::string>& args);
 int param_command(const std::vector<std::string>& args);
+int sim_command(const std::vector<std::string>& args);
+int slam_eval_command(const std::vector<std::string>& args);
+int explore_command(const std::vector<std::string>& args);
 
 }  // namespace vantage::cli

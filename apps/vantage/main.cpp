@@ -22,6 +22,13 @@ Framework:
                                  components of running containers, and the classes available
   topic list|echo|hz|info        topics on the DDS domain (ROS_DOMAIN_ID)
   param list|get|set             parameters of running nodes
+
+Robot:
+  explore [--world W --planner P ...]
+                                 the exploration mission on a simulated world; writes a run folder
+  sim render|worlds              the simulator: render a camera view to PNGs, list the worlds
+  slam-eval --log F --relations F
+                                 SLAM offline on a CARMEN log, scored against relations
 )";
 
 struct Verb {
@@ -45,6 +52,11 @@ int main(int argc, char** argv) {
       {"component", {vantage::cli::component_command}},
       {"topic", {vantage::cli::topic_command}},
       {"param", {vantage::cli::param_command}},
+      {"sim", {vantage::cli::sim_command}},
+      {"slam-eval", {vantage::cli::slam_eval_command}},
+#ifdef VANTAGE_WITH_EXPLORE
+      {"explore", {vantage::cli::explore_command}},
+#endif
   };
   if (argc < 2 || std::string(argv[1]) == "--help" || std::string(argv[1]) == "-h" ||
       std::string(argv[1]) == "help") {

@@ -115,7 +115,9 @@ TopicType resolve_type(CliNode& cli, const std::string& topic, const Args& args)
         "topic '{}' has no publisher (waited {} s); give its type as the second argument", topic,
         timeout));
   }
-  // Like ros2 topic echo: best effort if any publisher is, transient local if all are.
+  // Like ros2 topic echo: best effort if any publisher is, transient local if all are. With no
+  // publisher seen yet (the type was given), best effort: it matches whatever comes.
+  if (publishers.empty()) out.qos.best_effort();
   bool all_transient = !publishers.empty();
   for (const auto& q : publishers) {
     if (q.reliability == Reliability::kBestEffort) out.qos.best_effort();

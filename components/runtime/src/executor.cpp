@@ -270,10 +270,19 @@ bool SimulationExecutor::step(Time limit) {
     return false;
   }
   if (options_.real_time_factor > 0.0) {
-    const Duration sim_ahead = next - clock.now();
-    const auto wall = std::chrono::duration_cast<std::chrono::steady_clock::duration>(
-        std::chrono::duration<double, std::nano>(sim_ahead.count() / options_.real_time_factor));
-    const auto target = std::chrono::steady_clock::now() + wall;
+    const auto to_wall = [&](Duration d) {
+      return std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+          std::chrono::duration<double, std::nano>(static_cast<double>(d.count()) /
+                                                   options_.real_time_factor));
+    };
+    const auto wall_now = std::chrono::steady_clock::now();
+    // (Re)anchor at the start and after falling more than a second behind: no catch-up burst.
+    if (!wall_anchor_ ||
+        *wall_anchor_ + to_wall(clock.now() - sim_anchor_) < wall_now - std::chrono::seconds(1)) {
+      wall_anchor_ = wall_now;
+      sim_anchor_ = clock.now();
+    }
+    const auto target = *wall_anchor_ + to_wall(next - sim_anchor_);
     while (std::chrono::steady_clock::now() < target && !should_stop()) {
       const std::uint64_t seen = signal_.generation();
       if (run_ready()) continue;

@@ -13,6 +13,7 @@
 #include <functional>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <thread>
 #include <vector>
 
@@ -120,6 +121,10 @@ class SimulationExecutor : public Executor {
   struct ClockPublisher;
   SimulationOptions options_;
   std::unique_ptr<ClockPublisher> clock_publisher_;
+  /// Real-time pacing: simulated time sim_anchor_ is due at wall time wall_anchor_, so that the
+  /// time callbacks take does not add up from step to step.
+  std::optional<std::chrono::steady_clock::time_point> wall_anchor_;
+  Time sim_anchor_;
 };
 
 }  // namespace vantage

@@ -1,0 +1,323 @@
+// vantage explore: the simulated exploration mission, as fast as the machine allows.
+
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <optional>
+
+#include <fmt/format.h>
+
+#include <vantage/container.hpp>
+#include <vantage/convert/detection.hpp>
+#include <vantage/convert/geometry.hpp>
+#include <vantage/convert/occupancy_grid.hpp>
+#include <vantage/logging.hpp>
+#include <vantage/parameter_file.hpp>
+
+#include "cli.hpp"
+#include "mission_report.hpp"
+#include <nav_msgs/msg/occupancy_grid.hpp>
+#include <nav_msgs/msg/odometry.hpp>
+#include <vantage_msgs/msg/collision.hpp>
+#include <vantage_msgs/msg/exploration_status.hpp>
+#include <vantage_msgs/msg/fused_objects.hpp>
+#include <vantage_msgs/msg/panorama.hpp>
+#include <vision_msgs/msg/detection3_d_array.hpp>
+
+namespace vantage::cli {
+
+namespace {
+
+constexpr const char* kExploreHelp = R"(usage: vantage explore [options]
+
+Runs the exploration mission on a simulated world, in simulated time as fast as the machine
+allows: the robot explores, captures RGB-D panoramas where the planner chooses, detects
+objects in them and fuses the detections into a 3D object map. At the end it writes the run's
+folder (--out): summary.json (panoramas, path length, explored area, stop reason, objects
+found against the world's ground truth), map.png (path, captures, objects), angle_grid.pgm/
+.yaml (the flattened angle grid), objects.json, and what the components write there (SLAM's
+map.pgm/.yaml, the panoramas, the 3D map map.ot).
+
+  --world NAME|PATH     a world of config/worlds or a world folder (perch_office)
+  --trial N             the world's object placement (1)
+  --planner NAME        csqmi, frontier, nbv_lines, nbv_labels or nbv_combined (csqmi)
+  --bins N              angular bins of the angle grid, 1 = a plain grid (8)
+  --detector NAME       sim, saliency or dnn (sim)
+  --seed N              seed of the simulator, SLAM and the detector (1)
+  --budget-s S          mission time budget in simulated seconds (900)
+  --out DIR             the run's folder (runs/<world>_<planner>_t<trial>_s<seed>)
+  --composition FILE    the composition to run (config/sim_robot.yaml)
+  --real-time-factor F  0 = as fast as possible (0); 1 = real time, to watch it live
+  --dds                 also publish on DDS (ROS_DOMAIN_ID), to watch with vantage topic or
+                        a ROS 2 tool; by default everything stays in the process
+  -p NODE.KEY:=VALUE    any other parameter of a component, by node name
+  --log-level LEVEL     trace, debug, info, warn or error (info)
+)";
+
+// How long, in simulated time, the mission may outlast its budget before the tool stops it
+// (a capture or a navigation in progress when the budget is spent is allowed to end).
+constexpr double kBudgetSlackS = 120.0;
+
+std::filesystem::path config_dir() {
+#ifdef VANTAGE_CONFIG_DIR
+  return VANTAGE_CONFIG_DIR;
+#else
+  return "config";
+#endif
+}
+
+// A value the command line gives one component of the composition.
+struct Setting {
+  std::string component_class;
+  std::string parameter;
+  ParameterValue value;
+  std::string source;
+};
+
+void apply(Composition& composition, const Setting& s) {
+  for (auto& spec : composition.components) {
+    if (spec.class_name != s.component_class) continue;
+    spec.parameters.push_back({s.parameter, s.value, s.source});
+    return;
+  }
+  throw CommandError(fmt::format("{}: the composition has no {} component to take '{}'", s.source,
+                                 s.component_class, s.parameter));
+}
+
+// "-p slam.particles:=30": the component whose node name is `slam`.
+void apply_node_parameter(Composition& composition, const std::string& text) {
+  const auto assign = text.find(":=");
+  const auto dot = text.find('.');
+  if (assign == std::string::npos || dot == std::string::npos || dot > assign) {
+    throw UsageError("-p takes NODE.KEY:=VALUE, got '" + text + "'");
+  }
+  const std::string node = text.substr(0, dot);
+  const std::string key = text.substr(dot + 1, assign - dot - 1);
+  auto value = parse_parameter_text(text.substr(assign + 2));
+  if (!value) throw UsageError("-p " + text + ": " + value.error().message);
+  for (auto& spec : composition.components) {
+    if (spec.name != node) continue;
+    spec.parameters.push_back({key, *value, "command line -p " + text});
+    return;
+  }
+  throw UsageError("-p " + text + ": the composition has no component named '" + node + "'");
+}
+
+std::int64_t integer_option(const Args& args, const std::string& name, std::int64_t fallback,
+                            std::int64_t low, std::int64_t high) {
+  const auto text = args.value(name);
+  if (!text) return fallback;
+  std::size_t used = 0;
+  std::int64_t v = 0;
+  try {
+    v = std::stoll(*text, &used);
+  } catch (const std::exception&) {
+    used = 0;
+  }
+  if (used != text->size() || v < low || v > high) {
+    throw UsageError(
+        fmt::format("{} takes an integer from {} to {}, got '{}'", name, low, high, *text));
+  }
+  return v;
+}
+
+// Records what the mission does, from the same topics a user would watch.
+class MissionRecorder {
+ public:
+  MissionRecorder(const std::shared_ptr<Context>& context, MissionRecord& record,
+                  Executor& executor, double stop_after_s)
+      : record_(record) {
+    NodeOptions options;
+    options.context = context;
+    options.parameter_overrides = {{"use_sim_time", ParameterValue(true), "vantage explore"}};
+    node_ = std::make_unique<Node>("mission_recorder", options);
+    odom_ = node_->create_subscription<nav_msgs::msg::Odometry>(
+        "ground_truth/odom", QoS::sensor_data(), [this](const nav_msgs::msg::Odometry& m) {
+          const Pose2 p = convert::to_pose2(m.pose().pose());
+          // Keep the path light: a pose every 5 cm or 0.1 rad of travel.
+          if (!record_.path.empty()) {
+            const Pose2& last = record_.path.back();
+            if ((p.translation() - last.translation()).norm() < 0.05 &&
+                std::abs(angle_diff(p.yaw, last.yaw)) < 0.1) {
+              return;
+            }
+          }
+          add_path_pose(record_, p);
+        });
+    status_ = node_->create_subscription<vantage_msgs::msg::ExplorationStatus>(
+        "exploration/status", QoS::latched(),
+        [this, &executor](const vantage_msgs::msg::ExplorationStatus& m) {
+          if (!m.finished() || finished_) return;
+          finished_ = true;
+          record_.stop_reason = m.stop_reason();
+          record_.stop_detail = m.detail();
+          executor.cancel();
+        });
+    collisions_ = node_->create_subscription<vantage_msgs::msg::Collision>(
+        "sim/collisions", QoS::default_qos(),
+        [this](const vantage_msgs::msg::Collision&) { ++record_.collisions; });
+    panoramas_ = node_->create_subscription<vantage_msgs::msg::Panorama>(
+        "panorama", QoS::default_qos(), [this](const vantage_msgs::msg::Panorama& m) {
+          record_.captures.push_back({m.capture_id(), convert::to_pose2(m.pose()),
+                                      convert::from_msg(m.end_stamp()).seconds()});
+        });
+    map_ = node_->create_subscription<nav_msgs::msg::OccupancyGrid>(
+        "angle_grid/flat", QoS::latched(), [this](const nav_msgs::msg::OccupancyGrid& m) {
+          if (auto grid = convert::from_message(m)) record_.map = std::move(*grid);
+        });
+    fused_ = node_->create_subscription<vantage_msgs::msg::FusedObjects>(
+        "objects/fused", QoS::latched(), [this](const vantage_msgs::msg::FusedObjects& m) {
+          record_.fused = convert::fused_objects_from_message(m);
+        });
+    truth_ = node_->create_subscription<vision_msgs::msg::Detection3DArray>(
+        "sim/world_objects", QoS::latched(), [this](const vision_msgs::msg::Detection3DArray& m) {
+          record_.truth = convert::ground_truth_from_message(m);
+        });
+    // The tool's own limit, should the mission not finish by itself.
+    limit_ = node_->create_timer(from_seconds(1.0), [this, &executor, stop_after_s] {
+      if (finished_ || node_->now().seconds() < stop_after_s) return;
+      finished_ = true;
+      record_.stop_reason = "tool_time_limit";
+      record_.stop_detail =
+          fmt::format("the mission did not finish within {} s of simulated time", stop_after_s);
+      executor.cancel();
+    });
+    executor.add_node(*node_);
+    executor_ = &executor;
+  }
+
+  ~MissionRecorder() { executor_->remove_node(*node_); }
+
+  bool finished() const { return finished_; }
+
+ private:
+  MissionRecord& record_;
+  std::unique_ptr<Node> node_;
+  Executor* executor_ = nullptr;
+  bool finished_ = false;
+  std::shared_ptr<Subscription<nav_msgs::msg::Odometry>> odom_;
+  std::shared_ptr<Subscription<vantage_msgs::msg::ExplorationStatus>> status_;
+  std::shared_ptr<Subscription<vantage_msgs::msg::Collision>> collisions_;
+  std::shared_ptr<Subscription<vantage_msgs::msg::Panorama>> panoramas_;
+  std::shared_ptr<Subscription<nav_msgs::msg::OccupancyGrid>> map_;
+  std::shared_ptr<Subscription<vantage_msgs::msg::FusedObjects>> fused_;
+  std::shared_ptr<Subscription<vision_msgs::msg::Detection3DArray>> truth_;
+  std::shared_ptr<Timer> limit_;
+};
+
+}  // namespace
+
+int explore_command(const std::vector<std::string>& argv) {
+  const Args args(
+      argv,
+      {"--world", "--trial", "--planner", "--bins", "--detector", "--seed", "--budget-s", "--out",
+       "--composition", "--real-time-factor", "-p", "--log-level"},
+      {"--dds"});
+  if (args.help()) {
+    std::fputs(kExploreHelp, stdout);
+    return 0;
+  }
+  if (!args.positional().empty()) {
+    throw UsageError("explore takes no positional arguments, got '" + args.positional().front() +
+                     "'");
+  }
+  if (auto level = args.value("--log-level")) {
+    const auto l = spdlog::level::from_str(*level);
+    if (l == spdlog::level::off && *level != "off") {
+      throw UsageError("--log-level takes trace, debug, info, warn or error");
+    }
+    set_log_level(l);
+  }
+
+  MissionRecord record;
+  MissionSettings& s = record.settings;
+  s.world = args.value("--world").value_or("perch_office");
+  s.trial = static_cast<int>(integer_option(args, "--trial", 1, 1, 1000));
+  s.planner = args.value("--planner").value_or("csqmi");
+  s.bins = static_cast<int>(integer_option(args, "--bins", 8, 1, 360));
+  s.detector = args.value("--detector").value_or("sim");
+  s.seed = static_cast<std::uint64_t>(integer_option(args, "--seed", 1, 0, INT64_MAX));
+  const double budget_s = args.number("--budget-s", 900.0);
+  if (!(budget_s > 0.0)) throw UsageError("--budget-s takes a positive number of seconds");
+  const double real_time_factor = args.number("--real-time-factor", 0.0);
+  if (!(real_time_factor >= 0.0)) throw UsageError("--real-time-factor takes a number >= 0");
+  const std::filesystem::path out = args.value("--out").value_or(
+      fmt::format("runs/{}_{}_t{}_s{}", std::filesystem::path(s.world).filename().string(),
+                  s.planner, s.trial, s.seed));
+
+  const std::filesystem::path composition_path =
+      args.value("--composition").value_or((config_dir() / "sim_robot.yaml").string());
+  auto composition = load_composition(composition_path);
+  if (!composition) throw CommandError(composition.error().message);
+  auto given = [](const std::string& flag) { return "command line " + flag; };
+  const std::string output_directory = std::filesystem::absolute(out).string();
+  const std::vector<Setting> settings = {
+      {"vantage::hw::SimWorld", "world", ParameterValue(s.world), given("--world")},
+      {"vantage::hw::SimWorld", "trial", ParameterValue(std::int64_t{s.trial}), given("--trial")},
+      {"vantage::hw::SimWorld", "seed", ParameterValue(static_cast<std::int64_t>(s.seed)),
+       given("--seed")},
+      {"vantage::mapping::Slam", "seed", ParameterValue(static_cast<std::int64_t>(s.seed)),
+       given("--seed")},
+      {"vantage::perception::DetectorNode", "sim.seed",
+       ParameterValue(static_cast<std::int64_t>(s.seed)), given("--seed")},
+      {"vantage::mapping::AngleGridMapper", "bins", ParameterValue(std::int64_t{s.bins}),
+       given("--bins")},
+      {"vantage::planner::ExplorationManagerNode", "planner", ParameterValue(s.planner),
+       given("--planner")},
+      {"vantage::planner::ExplorationManagerNode", "budget.time", ParameterValue(budget_s),
+       given("--budget-s")},
+      {"vantage::perception::DetectorNode", "backend", ParameterValue(s.detector),
+       given("--detector")},
+  };
+  for (const auto& setting : settings) apply(*composition, setting);
+  for (const auto& p : args.values("-p")) apply_node_parameter(*composition, p);
+  composition->global_parameters.push_back(
+      {"output_directory", ParameterValue(output_directory), given("--out")});
+
+  ContextOptions context_options;
+  context_options.enable_dds = args.flag("--dds");
+  context_options.participant_name = "vantage_explore";
+  auto context = Context::create(context_options);
+  install_signal_shutdown(context);
+  SimulationOptions sim;
+  sim.real_time_factor = real_time_factor;
+  SimulationExecutor executor(sim, context);
+  ComponentLoader loader;
+  std::optional<ComponentContainer> container;
+  container.emplace(composition->container_name, context, executor, loader,
+                    composition->global_parameters);
+  for (const auto& spec : composition->components) {
+    auto loaded = container->load(spec);
+    if (!loaded) throw CommandError(loaded.error().message);
+  }
+  MissionRecorder recorder(context, record, executor, budget_s + kBudgetSlackS);
+
+  std::printf("exploring %s (trial %d) with %s, %d bins, detector %s, seed %llu -> %s\n",
+              s.world.c_str(), s.trial, s.planner.c_str(), s.bins, s.detector.c_str(),
+              static_cast<unsigned long long>(s.seed), output_directory.c_str());
+  std::fflush(stdout);
+  const auto wall_start = std::chrono::steady_clock::now();
+  executor.spin();
+  record.wall_time_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
+  record.sim_time_s = executor.now().seconds();
+  if (!recorder.finished()) {
+    record.stop_reason = "interrupted";
+    record.stop_detail = "stopped by a signal before the mission finished";
+  }
+  // Components write their files (panoramas, the 3D map, objects) as they unload.
+  container.reset();
+
+  auto evaluation = write_mission_report(record, out);
+  if (!evaluation) throw CommandError(evaluation.error().message);
+  std::printf(
+      "%s after %.0f s simulated (%.1f s wall): %zu panoramas, %.1f m driven, %.0f m2 explored, "
+      "%zu of %zu objects found, %zu false, %u collisions\n",
+      record.stop_reason.c_str(), record.sim_time_s, record.wall_time_s, record.captures.size(),
+      record.path_length_m, explored_area_m2(record.map), evaluation->true_positives,
+      record.truth.size(), evaluation->false_positives, record.collisions);
+  std::printf("wrote %s\n", (out / "summary.json").string().c_str());
+  return record.stop_reason == "interrupted" ? 1 : 0;
+}
+
+}  // namespace vantage::cli

@@ -1,0 +1,193 @@
+#include "mission_report.hpp"
+
+#include <cmath>
+#include <fstream>
+#include <system_error>
+
+#include <fmt/format.h>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include <vantage/base/json.hpp>
+#include <vantage/grid/map_io.hpp>
+
+namespace vantage::cli {
+
+namespace {
+
+// A fused object whose centre is within this distance (metres) of a ground-truth box counts as
+// that object even when their IoU is below 0.25 (thin objects).
+constexpr double kCenterMargin = 0.25;
+
+// map.png: each grid cell is drawn as kScale x kScale pixels, north up.
+constexpr int kScale = 4;
+
+std::string number(double v) {
+  if (!std::isfinite(v)) return "null";
+  return fmt::format("{:.6g}", v);
+}
+
+Result<void, ReportError> write_text(const std::filesystem::path& path, const std::string& text) {
+  std::ofstream out(path, std::ios::binary | std::ios::trunc);
+  out << text;
+  out.close();
+  if (!out) return fail(ReportError::kWrite, "cannot write {}", path.string());
+  return {};
+}
+
+cv::Point2f to_pixel(const grid::GridGeometry& g, double x, double y) {
+  const double col = (x - g.origin.x()) / g.resolution;
+  const double row = (y - g.origin.y()) / g.resolution;
+  return {static_cast<float>(col * kScale),
+          static_cast<float>((static_cast<double>(g.height) - row) * kScale)};
+}
+
+void draw_box(cv::Mat& image, const grid::GridGeometry& g, const perception::Box3& box,
+              const cv::Scalar& colour, int thickness) {
+  const double c = std::cos(box.yaw), s = std::sin(box.yaw);
+  const double hx = box.size.x() / 2.0, hy = box.size.y() / 2.0;
+  std::vector<cv::Point> corners;
+  for (const auto& [u, v] : {std::pair{hx, hy}, {-hx, hy}, {-hx, -hy}, {hx, -hy}}) {
+    corners.push_back(to_pixel(g, box.center.x() + c * u - s * v, box.center.y() + s * u + c * v));
+  }
+  cv::polylines(image, corners, true, colour, thickness, cv::LINE_AA);
+}
+
+cv::Mat render_map(const MissionRecord& r, const perception::EvaluationResult& eval) {
+  const grid::GridGeometry& g = r.map.geometry;
+  cv::Mat image(g.height * kScale, g.width * kScale, CV_8UC3);
+  for (int row = 0; row < g.height; ++row) {
+    for (int col = 0; col < g.width; ++col) {
+      const std::int8_t v = r.map.at({col, row});
+      const std::uint8_t grey = v < 0 ? 205 : static_cast<std::uint8_t>(254 - (254 * v) / 100);
+      const cv::Rect cell(col * kScale, (g.height - 1 - row) * kScale, kScale, kScale);
+      image(cell).setTo(cv::Scalar(grey, grey, grey));
+    }
+  }
+  std::vector<bool> found(r.truth.size(), false);
+  for (const auto& m : eval.matches) found[m.truth] = true;
+  for (std::size_t i = 0; i < r.truth.size(); ++i) {
+    draw_box(image, g, r.truth[i].box, found[i] ? cv::Scalar(40, 170, 40) : cv::Scalar(40, 40, 220),
+             2);
+  }
+  for (const auto& f : r.fused) {
+    draw_box(image, g, f.box, cv::Scalar(0, 140, 255), 1);
+    const cv::Point2f p = to_pixel(g, f.box.center.x(), f.box.center.y());
+    cv::putText(image, f.class_name, p + cv::Point2f(6, -6), cv::FONT_HERSHEY_SIMPLEX, 0.4,
+                cv::Scalar(0, 100, 200), 1, cv::LINE_AA);
+  }
+  std::vector<cv::Point> path;
+  for (const auto& p : r.path) path.push_back(to_pixel(g, p.x, p.y));
+  if (path.size() > 1) cv::polylines(image, path, false, cv::Scalar(60, 60, 230), 1, cv::LINE_AA);
+  for (std::size_t i = 0; i < r.captures.size(); ++i) {
+    const cv::Point2f p = to_pixel(g, r.captures[i].pose.x, r.captures[i].pose.y);
+    cv::circle(image, p, 6, cv::Scalar(200, 80, 20), 2, cv::LINE_AA);
+    cv::putText(image, std::to_string(i + 1), p + cv::Point2f(7, 4), cv::FONT_HERSHEY_SIMPLEX, 0.4,
+                cv::Scalar(200, 80, 20), 1, cv::LINE_AA);
+  }
+  return image;
+}
+
+std::string summary_json(const MissionRecord& r, const perception::EvaluationResult& eval,
+                         const perception::EvaluationResult& strict) {
+  const MissionSettings& s = r.settings;
+  std::string out = "{\n";
+  out += fmt::format("  \"world\": {},\n  \"trial\": {},\n  \"planner\": {},\n  \"bins\": {},\n",
+                     json_quote(s.world), s.trial, json_quote(s.planner), s.bins);
+  out += fmt::format("  \"seed\": {},\n  \"detector\": {},\n", s.seed, json_quote(s.detector));
+  out += fmt::format("  \"panoramas\": {},\n  \"path_length_m\": {},\n", r.captures.size(),
+                     number(r.path_length_m));
+  out += fmt::format("  \"explored_area_m2\": {},\n  \"sim_time_s\": {},\n  \"wall_time_s\": {},\n",
+                     number(explored_area_m2(r.map)), number(r.sim_time_s), number(r.wall_time_s));
+  out += fmt::format("  \"stop_reason\": {},\n  \"stop_detail\": {},\n  \"collisions\": {},\n",
+                     json_quote(r.stop_reason), json_quote(r.stop_detail), r.collisions);
+  out += "  \"captures\": [";
+  for (std::size_t i = 0; i < r.captures.size(); ++i) {
+    const MissionCapture& c = r.captures[i];
+    out += fmt::format("{}\n    {{\"id\": {}, \"x\": {}, \"y\": {}, \"yaw\": {}, \"time_s\": {}}}",
+                       i ? "," : "", c.id, number(c.pose.x), number(c.pose.y), number(c.pose.yaw),
+                       number(c.time_s));
+  }
+  out += r.captures.empty() ? "],\n" : "\n  ],\n";
+  out += fmt::format("  \"objects_in_world\": {},\n  \"objects_detected\": {},\n", r.truth.size(),
+                     eval.true_positives);
+  out += fmt::format("  \"matching\": {},\n",
+                     json_quote(fmt::format("same class and 3D IoU >= 0.25, or the centre within "
+                                            "{} m of the ground-truth box",
+                                            kCenterMargin)));
+  out += fmt::format("  \"false_objects\": {},\n  \"precision\": {},\n  \"recall\": {},\n",
+                     eval.false_positives, number(eval.precision), number(eval.recall));
+  out += fmt::format(
+      "  \"objects_detected_iou\": {},\n  \"precision_iou\": {},\n  \"recall_iou\": {},\n",
+      strict.true_positives, number(strict.precision), number(strict.recall));
+  out += "  \"objects\": [";
+  for (std::size_t t = 0; t < r.truth.size(); ++t) {
+    const perception::ObjectMatch* match = nullptr;
+    for (const auto& m : eval.matches) {
+      if (m.truth == t) match = &m;
+    }
+    std::string fused_id = "null", iou = "null", panoramas;
+    if (match != nullptr) {
+      const perception::FusedObject& f = r.fused[match->fused];
+      fused_id = std::to_string(f.id);
+      iou = number(match->iou);
+      for (std::size_t v = 0; v < f.view_ids.size(); ++v) {
+        panoramas += fmt::format("{}{}", v ? ", " : "", f.view_ids[v]);
+      }
+    }
+    out += fmt::format(
+        "{}\n    {{\"id\": {}, \"class\": {}, \"found\": {}, \"fused_id\": {}, \"iou\": {}, "
+        "\"panoramas\": [{}]}}",
+        t ? "," : "", json_quote(r.truth[t].id), json_quote(r.truth[t].class_name),
+        match ? "true" : "false", fused_id, iou, panoramas);
+  }
+  out += r.truth.empty() ? "]\n" : "\n  ]\n";
+  out += "}\n";
+  return out;
+}
+
+}  // namespace
+
+void add_path_pose(MissionRecord& record, const Pose2& pose) {
+  if (!record.path.empty()) {
+    record.path_length_m += (pose.translation() - record.path.back().translation()).norm();
+  }
+  record.path.push_back(pose);
+}
+
+double explored_area_m2(const grid::OccupancyGrid& map) {
+  std::size_t known = 0;
+  for (const std::int8_t v : map.cells) known += v >= 0 ? 1 : 0;
+  return static_cast<double>(known) * map.geometry.resolution * map.geometry.resolution;
+}
+
+Result<perception::EvaluationResult, ReportError> write_mission_report(
+    const MissionRecord& record, const std::filesystem::path& folder) {
+  std::error_code ec;
+  std::filesystem::create_directories(folder, ec);
+  if (ec) return fail(ReportError::kWrite, "cannot create {}: {}", folder.string(), ec.message());
+  perception::EvaluationOptions matching;
+  matching.center_margin = kCenterMargin;
+  const perception::EvaluationResult eval =
+      perception::evaluate_objects(record.fused, record.truth, matching);
+  const perception::EvaluationResult strict =
+      perception::evaluate_objects(record.fused, record.truth, perception::EvaluationOptions{});
+  if (auto w = write_text(folder / "summary.json", summary_json(record, eval, strict)); !w) {
+    return std::unexpected(w.error());
+  }
+  if (auto w = write_text(folder / "objects.json", perception::objects_to_json(record.fused)); !w) {
+    return std::unexpected(w.error());
+  }
+  if (!record.map.cells.empty()) {
+    if (auto saved = grid::save_map(record.map, folder / "angle_grid"); !saved) {
+      return fail(ReportError::kWrite, "{}", saved.error().message);
+    }
+    const std::filesystem::path png = folder / "map.png";
+    if (!cv::imwrite(png.string(), render_map(record, eval))) {
+      return fail(ReportError::kWrite, "cannot write {}", png.string());
+    }
+  }
+  return eval;
+}
+
+}  // namespace vantage::cli

@@ -1,0 +1,49 @@
+# The exploration mission on the simulated robot, in one process: the simulator stands in for
+# the robot (UTM-30LX, Xtion Pro Live, differential drive), SLAM localises it, the angle grid
+# maps what the laser and the panoramas see, the exploration manager chooses where to capture
+# the next panorama and the navigator drives there, the detector and the fusion find objects.
+#
+#   build/bin/vantage explore                       (sets world, planner, bins ... and the
+#                                                    run folder; see vantage explore --help)
+#   build/bin/vantage run config/sim_robot.yaml     (the same, with the values below)
+#
+# Every component reads simulated time from the simulation executor (use_sim_time). On a real
+# robot, SimWorld is replaced by the drivers (config/robot.yaml).
+container:
+  name: sim_robot
+  executor: simulation
+  real_time_factor: 0.0
+parameters:
+  use_sim_time: true
+components:
+  - class: vantage::hw::SimWorld
+    name: sim_world
+    parameters:
+      world: perch_office
+      trial: 1
+      seed: 1
+      # SLAM's map frame starts at the odom frame: with odometry starting at the start pose,
+      # the map is in world coordinates and comparable with the ground truth.
+      odometry: {start_at_world_pose: true}
+  - class: vantage::mapping::Slam
+    name: slam
+  - class: vantage::mapping::AngleGridMapper
+    name: angle_grid_mapper
+    parameters:
+      bins: 8
+  - class: vantage::mapping::PanoramaCapture
+    name: panorama_capture
+  - class: vantage::mapping::PanoramaMap3D
+    name: panorama_map3d
+  - class: vantage::perception::DetectorNode
+    name: detector
+    parameters:
+      backend: sim
+  - class: vantage::perception::FusionNode
+    name: fusion
+  - class: vantage::planner::NavigatorNode
+    name: navigator
+  - class: vantage::planner::ExplorationManagerNode
+    name: exploration_manager
+    parameters:
+      planner: csqmi

@@ -1,0 +1,97 @@
+// vantage explore end to end: the real tool, the real components, a shipped world.
+
+#include <cstdio>
+#include <filesystem>
+#include <string>
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+#include <yaml-cpp/yaml.h>
+
+namespace {
+
+using ::testing::HasSubstr;
+
+struct ToolRun {
+  int exit_code = -1;
+  std::string output;
+};
+
+// Runs the tool with `arguments` (already quoted for the shell), stdout and stderr together.
+ToolRun vantage(const std::string& arguments) {
+  const std::string command =
+      std::string(VANTAGE_BINARY_DIR) + "/bin/vantage " + arguments + " 2>&1";
+  ToolRun run;
+  FILE* pipe = ::popen(command.c_str(), "r");
+  if (pipe == nullptr) return run;
+  char buffer[4096];
+  while (std::fgets(buffer, sizeof buffer, pipe) != nullptr) run.output += buffer;
+  const int status = ::pclose(pipe);
+  run.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return run;
+}
+
+std::filesystem::path fresh_folder(const std::string& name) {
+  const auto path = std::filesystem::temp_directory_path() /
+                    ("vantage_explore_" + name + "_" + std::to_string(::getpid()));
+  std::filesystem::remove_all(path);
+  return path;
+}
+
+TEST(ExploreCommandTest, ShortMissionWritesTheRunFolder) {
+  const auto out = fresh_folder("short");
+  const ToolRun run =
+      vantage("explore --world perch_office --trial 2 --budget-s 75 --seed 3 --out " +
+              out.string() + " --log-level warn");
+  ASSERT_EQ(run.exit_code, 0) << run.output;
+  EXPECT_THAT(run.output, HasSubstr("wrote " + (out / "summary.json").string()));
+  const YAML::Node s = YAML::LoadFile((out / "summary.json").string());
+  EXPECT_EQ(s["world"].as<std::string>(), "perch_office");
+  EXPECT_EQ(s["trial"].as<int>(), 2);
+  EXPECT_EQ(s["planner"].as<std::string>(), "csqmi");
+  EXPECT_EQ(s["seed"].as<int>(), 3);
+  EXPECT_EQ(s["stop_reason"].as<std::string>(), "time_budget");
+  EXPECT_GE(s["sim_time_s"].as<double>(), 75.0);
+  // The first panorama is taken where the robot starts, then it drives to the next goal.
+  ASSERT_GE(s["panoramas"].as<int>(), 1);
+  EXPECT_EQ(s["captures"].size(), static_cast<std::size_t>(s["panoramas"].as<int>()));
+  EXPECT_GT(s["path_length_m"].as<double>(), 1.0);
+  EXPECT_GT(s["explored_area_m2"].as<double>(), 20.0);
+  EXPECT_EQ(s["collisions"].as<int>(), 0);
+  EXPECT_EQ(s["objects_in_world"].as<int>(), 5);
+  EXPECT_EQ(s["objects"].size(), 5u);
+  for (const char* file :
+       {"map.png", "angle_grid.yaml", "angle_grid.pgm", "map.yaml", "map.pgm", "objects.json",
+        "map.ot", "panorama_0001.json", "panorama_0001_rgb.png", "panorama_0001_depth.png"}) {
+    EXPECT_TRUE(std::filesystem::exists(out / file)) << file;
+  }
+  std::filesystem::remove_all(out);
+}
+
+TEST(ExploreCommandTest, UnknownPlannerIsRefusedBeforeTheMissionStarts) {
+  const auto out = fresh_folder("planner");
+  const ToolRun run = vantage("explore --planner nearest_cheese --out " + out.string());
+  EXPECT_EQ(run.exit_code, 1) << run.output;
+  EXPECT_THAT(run.output, HasSubstr("nearest_cheese"));
+  EXPECT_THAT(run.output, HasSubstr("frontier"));  // the known planners are listed
+  EXPECT_FALSE(std::filesystem::exists(out / "summary.json"));
+  std::filesystem::remove_all(out);
+}
+
+TEST(ExploreCommandTest, UnknownWorldIsRefusedNamingTheShippedWorlds) {
+  const ToolRun run = vantage("explore --world atlantis --out " + fresh_folder("world").string());
+  EXPECT_EQ(run.exit_code, 1) << run.output;
+  EXPECT_THAT(run.output, HasSubstr("atlantis"));
+  EXPECT_THAT(run.output, HasSubstr("perch_office"));
+}
+
+TEST(ExploreCommandTest, MalformedOptionsAreUsageErrors) {
+  EXPECT_EQ(vantage("explore --bins zero").exit_code, 2);
+  EXPECT_EQ(vantage("explore --budget-s -5").exit_code, 2);
+  EXPECT_EQ(vantage("explore -p slam").exit_code, 2);
+  const ToolRun run = vantage("explore -p nobody.x:=1");
+  EXPECT_EQ(run.exit_code, 2);
+  EXPECT_THAT(run.output, HasSubstr("no component named 'nobody'"));
+}
+
+}  // namespace
