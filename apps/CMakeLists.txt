@@ -9,9 +9,10 @@ add_executable(vantage
   vantage/sim_command.cpp
   vantage/slam_eval_command.cpp)
 target_link_libraries(vantage PRIVATE vantage::runtime)
-# vantage slam-eval, when the mapping module is built.
-target_link_libraries(vantage PRIVATE $<TARGET_NAME_IF_EXISTS:vantage_slam_tools>)
-target_compile_definitions(vantage PRIVATE $<$<TARGET_EXISTS:vantage_slam_tools>:VANTAGE_WITH_SLAM>)
+# vantage slam-eval runs the program vantage_slam_eval beside it.
+if(TARGET vantage_slam_eval)
+  add_dependencies(vantage vantage_slam_eval)
+endif()
 vantage_warnings(vantage)
 # Components a user runs with `vantage run` are built with the tool.
 add_dependencies(vantage vantage_demo_components)
