@@ -340,6 +340,10 @@ bool ExplorationManagerNode::declare_options() {
   mission.max_consecutive_failures =
       declare_int(*this, "max_consecutive_failures", mission.max_consecutive_failures, 1, 1000,
                   "Navigation failures in a row that end the mission");
+  mission.progress_distance = declare_double(
+      *this, "failure_progress_distance", mission.progress_distance, 0.0, 1000.0,
+      "Metres a failed navigation must have driven for the count of failures in a row to "
+      "start afresh (the goal was lost to new map knowledge, not to a stuck robot)");
 
   GoalSelectorOptions o;
   const double goal_separation = declare_double(*this, "goal_separation", 0.5, 0.0, 100.0,

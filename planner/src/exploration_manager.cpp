@@ -76,6 +76,10 @@ PlannerResult<void> ExplorationOptions::validate() const {
                 "mission budgets must be positive (time {} s, distance {} m, panoramas {})",
                 budget.time, budget.distance, budget.panoramas);
   }
+  if (!(progress_distance >= 0.0)) {
+    return fail(PlannerError::kInvalidOptions, "exploration.progress_distance must be >= 0, got {}",
+                progress_distance);
+  }
   if (max_consecutive_failures < 1) {
     return fail(PlannerError::kInvalidOptions,
                 "exploration.max_consecutive_failures must be >= 1, got {}",
@@ -197,6 +201,7 @@ ManagerAction ExplorationManager::plan(Time now, const Pose2& pose, const Planni
   const GoalDecision& d = record.decision;
   if (d.outcome == SelectionOutcome::kGoal) {
     goal_ = d.goal->position;
+    navigation_start_ = pose.translation();
     state_ = MissionState::kNavigating;
     const ManagerAction action{ActionKind::kNavigate, d.goal->position, d.goal->yaw};
     log(now, fmt::format("decision {}: {}", record.index, d.reason));
@@ -229,7 +234,8 @@ ManagerAction ExplorationManager::navigation_finished(Time now, const Pose2& pos
     state_ = MissionState::kCapturing;
     return {ActionKind::kCapturePanorama, pose.translation(), pose.yaw};
   }
-  ++failures_in_a_row_;
+  const double progress = (pose.translation() - navigation_start_).norm();
+  failures_in_a_row_ = progress >= options_.progress_distance ? 1 : failures_in_a_row_ + 1;
   blacklist_.push_back(goal);
   log(now, fmt::format("could not reach ({:.2f}, {:.2f}){}{}: blacklisted", goal.x(), goal.y(),
                        why.empty() ? "" : ": ", why));

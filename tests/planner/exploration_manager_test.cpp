@@ -131,6 +131,25 @@ TEST(ExplorationManagerTest, TooManyFailuresInARowStopTheMission) {
   EXPECT_EQ(m.blacklist().size(), 2u);
 }
 
+TEST(ExplorationManagerTest, FailureAfterDrivingTowardsTheGoalStartsTheCountAfresh) {
+  // Goals lost to what the map learnt on the way are not a stuck robot: only failures without
+  // progress (under progress_distance from the start of the navigation) add up.
+  Harness h({goal_at(5, 0), goal_at(9, 0), goal_at(9, 5), goal_at(9, 6)},
+            ExplorationOptions{.budget = {}, .max_consecutive_failures = 2,
+                               .progress_distance = 1.0});
+  auto& m = *h.manager;
+  m.start(at(0), {0, 0, 0});
+  m.capture_finished(at(1), {0, 0, 0});
+  h.plan(at(2), {0, 0, 0});
+  EXPECT_EQ(m.navigation_finished(at(3), {3, 0, 0}, false, "no path").kind, ActionKind::kPlan);
+  h.plan(at(4), {3, 0, 0});
+  EXPECT_EQ(m.navigation_finished(at(5), {7, 0, 0}, false, "no path").kind, ActionKind::kPlan);
+  h.plan(at(6), {7, 0, 0});
+  EXPECT_EQ(m.navigation_finished(at(7), {7, 0.5, 0}, false, "blocked").kind, ActionKind::kStop);
+  EXPECT_EQ(m.stop_reason(), StopReason::kTooManyFailures);
+  EXPECT_EQ(m.blacklist().size(), 3u);
+}
+
 TEST(ExplorationManagerTest, BudgetsEndTheMission) {
   {
     Harness h({goal_at(1, 0)}, ExplorationOptions{.budget = {.panoramas = 1}});

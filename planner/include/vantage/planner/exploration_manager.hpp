@@ -39,6 +39,10 @@ struct MissionBudget {
 struct ExplorationOptions {
   MissionBudget budget;
   int max_consecutive_failures = 3;  ///< navigation failures in a row before giving up
+  /// Metres; a failed navigation that took the robot at least this far from where it started
+  /// (the goal was lost to what the map learnt on the way, not to a stuck robot) still
+  /// blacklists its goal but starts the count of failures in a row afresh.
+  double progress_distance = 1.0;
 
   PlannerResult<void> validate() const;
 };
@@ -151,6 +155,7 @@ class ExplorationManager {
   std::vector<Eigen::Vector2d> captures_;
   std::vector<Eigen::Vector2d> blacklist_;
   std::optional<Eigen::Vector2d> goal_;
+  Eigen::Vector2d navigation_start_ = Eigen::Vector2d::Zero();
   int failures_in_a_row_ = 0;
   std::vector<DecisionRecord> decisions_;
   std::vector<MissionEvent> events_;
