@@ -175,6 +175,9 @@ Result<perception::EvaluationResult, ReportError> write_mission_report(
   if (auto w = write_text(folder / "summary.json", summary_json(record, eval, strict)); !w) {
     return std::unexpected(w.error());
   }
+  std::string path = "# x y yaw: the robot's ground-truth path (metres, radians; frame map)\n";
+  for (const Pose2& p : record.path) path += fmt::format("{:.4f} {:.4f} {:.4f}\n", p.x, p.y, p.yaw);
+  if (auto w = write_text(folder / "path.txt", path); !w) return std::unexpected(w.error());
   if (auto w = write_text(folder / "objects.json", perception::objects_to_json(record.fused)); !w) {
     return std::unexpected(w.error());
   }

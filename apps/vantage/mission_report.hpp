@@ -6,6 +6,7 @@
 //                         the ground-truth objects (green: found, red: missed) and the fused
 //                         objects (orange boxes, with class)
 //   objects.json          the fused objects (perception::objects_to_json)
+//   path.txt              the ground-truth path, a pose "x y yaw" per line
 // Positions in metres, frame `map` (the simulated world's frame); times in seconds.
 
 #include <cstdint>
@@ -59,7 +60,7 @@ double explored_area_m2(const grid::OccupancyGrid& map);
 
 enum class ReportError { kWrite };
 
-/// Writes summary.json, angle_grid.pgm/.yaml, map.png and objects.json into `folder` (created if
+/// Writes summary.json, angle_grid.pgm/.yaml, map.png, path.txt and objects.json into `folder` (created if
 /// missing). summary.json: world, trial, planner, bins, seed, detector, panoramas,
 /// path_length_m, explored_area_m2, sim_time_s, wall_time_s, stop_reason, stop_detail,
 /// collisions, captures [{id, x, y, yaw, time_s}], objects_in_world, objects_detected (fused
