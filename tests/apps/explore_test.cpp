@@ -60,9 +60,9 @@ TEST(ExploreCommandTest, ShortMissionWritesTheRunFolder) {
   EXPECT_EQ(s["collisions"].as<int>(), 0);
   EXPECT_EQ(s["objects_in_world"].as<int>(), 5);
   EXPECT_EQ(s["objects"].size(), 5u);
-  for (const char* file :
-       {"map.png", "angle_grid.yaml", "angle_grid.pgm", "map.yaml", "map.pgm", "objects.json",
-        "map.ot", "panorama_0001.json", "panorama_0001_rgb.png", "panorama_0001_depth.png"}) {
+  for (const char* file : {"map.png", "angle_grid.yaml", "angle_grid.pgm", "map.yaml", "map.pgm",
+                           "objects.json", "path.txt", "map.ot", "panorama_0001.json",
+                           "panorama_0001_rgb.png", "panorama_0001_depth.png"}) {
     EXPECT_TRUE(std::filesystem::exists(out / file)) << file;
   }
   std::filesystem::remove_all(out);
