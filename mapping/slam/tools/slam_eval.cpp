@@ -133,16 +133,22 @@ double thread_cpu_ms() {
   return static_cast<double>(ts.tv_sec) * 1e3 + static_cast<double>(ts.tv_nsec) * 1e-6;
 }
 
-double current_rss_mb() {
+// A field of /proc/self/status in MB ("VmRSS:", "VmHWM:"), 0 when absent.
+double status_mb(std::string_view field) {
   std::ifstream status("/proc/self/status");
   std::string line;
   while (std::getline(status, line)) {
-    if (line.starts_with("VmRSS:")) return std::stod(line.substr(6)) / 1024.0;  // kB
+    if (line.starts_with(field)) return std::stod(line.substr(field.size())) / 1024.0;  // kB
   }
   return 0.0;
 }
 
+double current_rss_mb() { return status_mb("VmRSS:"); }
+
+// The peak of this program's resident memory. VmHWM starts afresh at exec, where getrusage's
+// ru_maxrss would keep the peak of the process that exec'd this one (`vantage slam-eval`).
 double peak_rss_mb() {
+  if (const double hwm = status_mb("VmHWM:"); hwm > 0.0) return hwm;
   rusage usage{};
   getrusage(RUSAGE_SELF, &usage);
   return static_cast<double>(usage.ru_maxrss) / 1024.0;  // ru_maxrss is in KiB on Linux
