@@ -96,7 +96,7 @@ endfunction()
 # Layers, bottom up (see DESIGN.md): base and grid primitives, the pure libraries, then the
 # framework (messages, runtime) and the components that bind libraries to topics, then the CLI.
 add_subdirectory(components/base)
-add_subdirectory(mapping/grid)
+add_subdirectory(components/grid)
 foreach(module IN LISTS VANTAGE_MODULES)
   add_subdirectory(${module})
 endforeach()

@@ -17,10 +17,12 @@ vantage_library(runtime
     src/inprocess_bus.cpp
     src/logging.cpp
     src/names.cpp
+    src/option_binding.cpp
     src/node.cpp
     src/parameter_file.cpp
     src/parameter_messages.cpp
     src/parameters.cpp
+    src/plugin_index.cpp
     src/publisher.cpp
     src/qos.cpp
     src/service.cpp

@@ -1,13 +1,10 @@
 #include <vantage/component_loader.hpp>
 
-#include <dlfcn.h>
-#include <unistd.h>
-
-#include <cstdlib>
-#include <fstream>
 #include <set>
 
 #include <fmt/ranges.h>
+
+#include <vantage/plugin_index.hpp>
 
 namespace vantage {
 
@@ -29,49 +26,12 @@ std::filesystem::path program_directory() {
   return ec ? std::filesystem::current_path() : exe.parent_path();
 }
 
-namespace {
-
-std::vector<std::filesystem::path> default_search_path() {
-  std::vector<std::filesystem::path> out;
-  if (const char* env = std::getenv("VANTAGE_COMPONENT_PATH")) {
-    std::string s(env);
-    std::size_t start = 0;
-    while (start <= s.size()) {
-      const std::size_t end = s.find(':', start);
-      const std::string dir = s.substr(start, end == std::string::npos ? end : end - start);
-      if (!dir.empty()) out.emplace_back(dir);
-      if (end == std::string::npos) break;
-      start = end + 1;
-    }
-  }
-  out.push_back(program_directory().parent_path() / "lib");
-  return out;
-}
-
-}  // namespace
-
-ComponentLoader::ComponentLoader() : search_path_(default_search_path()) {}
+ComponentLoader::ComponentLoader() : search_path_(default_plugin_search_path()) {}
 ComponentLoader::ComponentLoader(std::vector<std::filesystem::path> search_path)
     : search_path_(std::move(search_path)) {}
 
 std::map<std::string, std::filesystem::path> ComponentLoader::index() const {
-  std::map<std::string, std::filesystem::path> out;
-  for (const auto& dir : search_path_) {
-    std::error_code ec;
-    if (!std::filesystem::is_directory(dir, ec)) continue;
-    for (const auto& entry : std::filesystem::directory_iterator(dir, ec)) {
-      if (entry.path().extension() != ".components") continue;
-      const std::filesystem::path library =
-          dir / ("lib" + entry.path().stem().string() + ".so");
-      std::ifstream in(entry.path());
-      std::string line;
-      while (std::getline(in, line)) {
-        if (line.empty() || line.front() == '#') continue;
-        out.emplace(line, library);  // earlier folders of the path win
-      }
-    }
-  }
-  return out;
+  return PluginIndex("components", search_path_).entries();
 }
 
 std::vector<ComponentType> ComponentLoader::available() const {
@@ -100,16 +60,8 @@ Result<ComponentFactory, ComponentError> ComponentLoader::factory(const std::str
                 "no component class '{}' (search path: {}; known classes: {})", class_name,
                 fmt::join(dirs, ":"), known.empty() ? std::string("none") : fmt::format("{}", fmt::join(known, ", ")));
   }
-  std::lock_guard lock(mutex_);
-  if (!opened_.contains(it->second)) {
-    dlerror();
-    void* handle = dlopen(it->second.c_str(), RTLD_NOW | RTLD_LOCAL);
-    if (handle == nullptr) {
-      const char* why = dlerror();
-      return fail(ComponentError::kLibraryLoad, "cannot load {} (listed for '{}'): {}",
-                  it->second.string(), class_name, why ? why : "unknown error");
-    }
-    opened_.emplace(it->second, handle);
+  if (auto opened = PluginIndex("components", search_path_).open_provider(class_name); !opened) {
+    return fail(ComponentError::kLibraryLoad, "{}", opened.error().message);
   }
   if (auto f = ComponentRegistry::instance().find(class_name)) return *f;
   return fail(ComponentError::kUnknownClass,

@@ -237,6 +237,14 @@ std::vector<ParameterOverride> ParameterStore::unused_overrides() const {
   return out;
 }
 
+std::optional<std::string> ParameterStore::override_source(const std::string& name) const {
+  std::lock_guard lock(mutex_);
+  for (std::size_t i = overrides_.size(); i-- > 0;) {
+    if (overrides_[i].name == name) return overrides_[i].source;
+  }
+  return std::nullopt;
+}
+
 std::vector<std::string> ParameterStore::errors() const {
   std::lock_guard lock(mutex_);
   return errors_;

@@ -1,12 +1,11 @@
 #pragma once
 // Finds component classes in plugin libraries: reads the <library>.components index files of
-// the search path (VANTAGE_COMPONENT_PATH, colon separated, then the lib/ folder next to the
-// program's bin/), opens the library of a class on first use and returns its factory.
+// the search path (plugin_index.hpp), opens the library of a class on first use and returns
+// its factory.
 // Libraries stay loaded for the life of the process (unloading a component destroys the node).
 
 #include <filesystem>
 #include <map>
-#include <mutex>
 #include <string>
 #include <vector>
 
@@ -45,8 +44,6 @@ class ComponentLoader {
   std::map<std::string, std::filesystem::path> index() const;
 
   std::vector<std::filesystem::path> search_path_;
-  std::mutex mutex_;
-  std::map<std::filesystem::path, void*> opened_;
 };
 
 /// The folder of the running program (for lib/ and share/ next to bin/).

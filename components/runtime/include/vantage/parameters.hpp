@@ -123,6 +123,8 @@ class ParameterStore {
 
   /// Overrides that no declare() consumed (unknown parameters for this node).
   std::vector<ParameterOverride> unused_overrides() const;
+  /// Where the value of `name` came from when an override set it ("config/slam.yaml:12").
+  std::optional<std::string> override_source(const std::string& name) const;
   /// Errors found while declaring (wrong type, out of range), with their source.
   std::vector<std::string> errors() const;
 

@@ -1,7 +1,13 @@
 #pragma once
-// The goal selectors by name: csqmi, frontier, nbv_lines, and whatever another module registers
-// (perception adds its object-map planners with add()). A composition builds one factory, adds
-// to it, then makes the selector its parameters name.
+// Goal selectors as plugins: each registers a name, the options it declares itself (a schema,
+// bound by the exploration manager under "<name>." for the chosen planner only) and a maker.
+// The planner module registers csqmi, frontier and nbv_lines; another module registers its
+// own from a plugin library (the build lists their names in <library>.planners, see
+// vantage/plugin_index.hpp in the framework), e.g. perception's nbv_labels and nbv_combined:
+//
+//   VANTAGE_REGISTER_GOAL_SELECTORS(register_label_planners)
+//
+// where register_label_planners(GoalSelectorFactory&) adds its plugins.
 
 #include <functional>
 #include <memory>
@@ -10,6 +16,7 @@
 #include <string_view>
 #include <vector>
 
+#include <vantage/base/options.hpp>
 #include <vantage/planner/csqmi_selector.hpp>
 #include <vantage/planner/frontier.hpp>
 #include <vantage/planner/goal_selector.hpp>
@@ -17,54 +24,97 @@
 
 namespace vantage::planner {
 
+/// What every planner shares, set by the exploration manager from its own options.
+struct PlannerCommon {
+  ExclusionOptions exclusion;
+  double clearance = 0.2;  ///< metres goals keep from non-free cells (the robot's radius)
+};
+
 struct NbvLinesOptions {
   SampledViewOptions sampling;
   AssumedLinesOptions lines;
-};
 
-/// Options of the built-in selectors; each reads its own part.
-struct GoalSelectorOptions {
-  CsqmiSelectorOptions csqmi;
-  FrontierOptions frontier;
-  NbvLinesOptions nbv_lines;
+  PlannerResult<void> validate() const;
+  /// The sampler's options flat (its clearance and exclusion come from PlannerCommon), the
+  /// assumed lines' beside them; the lines read the map with the sampler's thresholds.
+  static const options::Schema<NbvLinesOptions>& schema();
 };
 
 /// The nbv_lines planner: sampled views scored with the assumed-lines gain.
 PlannerResult<std::unique_ptr<GoalSelector>> make_nbv_lines(const NbvLinesOptions& options);
 
-using GoalSelectorMaker =
-    std::function<PlannerResult<std::unique_ptr<GoalSelector>>(const GoalSelectorOptions&)>;
+/// One planner: its name, its options and how to make it.
+class GoalSelectorPlugin {
+ public:
+  using Maker = std::function<PlannerResult<std::unique_ptr<GoalSelector>>(
+      const options::OptionSet&, const PlannerCommon&)>;
 
+  GoalSelectorPlugin(std::string name, std::string description, options::OptionSet defaults,
+                     Maker maker);
+  /// A plugin whose options are an O described by `schema` (defaults: O{}).
+  template <typename O>
+  static GoalSelectorPlugin of(
+      std::string name, std::string description, const options::Schema<O>& schema,
+      std::function<PlannerResult<std::unique_ptr<GoalSelector>>(const O&, const PlannerCommon&)>
+          make) {
+    return GoalSelectorPlugin(
+        std::move(name), std::move(description), options::OptionSet::of(schema, O{}),
+        [make = std::move(make)](const options::OptionSet& o, const PlannerCommon& common) {
+          return make(o.as<O>(), common);
+        });
+  }
+
+  const std::string& name() const { return name_; }
+  const std::string& description() const { return description_; }
+  /// A fresh copy of the planner's options with their defaults.
+  options::OptionSet default_options() const { return defaults_.clone(); }
+  /// Makes the planner; options outside their ranges or inconsistent fail with kInvalidOptions.
+  PlannerResult<std::unique_ptr<GoalSelector>> make(const options::OptionSet& options,
+                                                    const PlannerCommon& common = {}) const;
+  /// Makes it with the default options.
+  PlannerResult<std::unique_ptr<GoalSelector>> make(const PlannerCommon& common = {}) const {
+    return make(defaults_, common);
+  }
+
+ private:
+  std::string name_;
+  std::string description_;
+  options::OptionSet defaults_;
+  Maker maker_;
+};
+
+/// Planners by name.
 class GoalSelectorFactory {
  public:
-  /// Registers (or replaces) the maker of `name`.
-  void add(std::string name, GoalSelectorMaker maker);
+  /// Registers (or replaces) the plugin of its name.
+  void add(GoalSelectorPlugin plugin);
+  /// The plugin of `name`, or kUnknownPlanner naming the known ones.
+  PlannerResult<const GoalSelectorPlugin*> find(std::string_view name) const;
+  /// find(name) then make() with its default options.
   PlannerResult<std::unique_ptr<GoalSelector>> make(std::string_view name,
-                                                    const GoalSelectorOptions& options) const;
+                                                    const PlannerCommon& common = {}) const;
   std::vector<std::string> names() const;
 
  private:
-  std::vector<std::pair<std::string, GoalSelectorMaker>> makers_;
+  std::vector<GoalSelectorPlugin> plugins_;
 };
 
+/// csqmi, frontier and nbv_lines.
+void add_builtin_goal_selectors(GoalSelectorFactory& factory);
 /// A factory holding csqmi, frontier and nbv_lines.
 GoalSelectorFactory builtin_goal_selectors();
 
-/// The selectors of the process: builtin_goal_selectors() plus what other modules added, the
-/// factory a component (the exploration manager) makes its selector from. A module adds its
-/// selectors before that component is created, e.g. perception's label planners:
-///   GoalSelectorRegistry::instance().extend(
-///       [&](GoalSelectorFactory& f) { perception::add_label_planners(f, options); });
-/// Thread safe.
+/// The planners of the process: the built-in ones and those that libraries opened in it
+/// registered. Thread safe.
 class GoalSelectorRegistry {
  public:
   static GoalSelectorRegistry& instance();
-  /// Registers (or replaces) the maker of `name`.
-  void add(std::string name, GoalSelectorMaker maker);
+  void add(GoalSelectorPlugin plugin);
   /// Runs `extend` on the registry's factory (for functions that add to a factory).
   void extend(const std::function<void(GoalSelectorFactory&)>& extend);
-  /// A copy of the factory as it is now.
-  GoalSelectorFactory factory() const;
+  /// A copy of the plugin of `name`.
+  PlannerResult<GoalSelectorPlugin> find(std::string_view name) const;
+  std::vector<std::string> names() const;
 
  private:
   GoalSelectorRegistry();
@@ -73,3 +123,13 @@ class GoalSelectorRegistry {
 };
 
 }  // namespace vantage::planner
+
+/// Registers a library's planners when it is loaded: `fn` is a void(GoalSelectorFactory&).
+#define VANTAGE_REGISTER_GOAL_SELECTORS(fn)                                         \
+  namespace {                                                                       \
+  [[maybe_unused]] const bool vantage_goal_selectors_registered_ = [] {            \
+    ::vantage::planner::GoalSelectorRegistry::instance().extend(                    \
+        [](::vantage::planner::GoalSelectorFactory& f) { fn(f); });                 \
+    return true;                                                                    \
+  }();                                                                              \
+  }
