@@ -1,9 +1,11 @@
 #include <algorithm>
 #include <cmath>
+#include <string>
 #include <vector>
 
 #include <gtest/gtest.h>
 
+#include <vantage/base/options.hpp>
 #include <vantage/perception/label_map.hpp>
 
 namespace vantage::perception {
@@ -192,6 +194,23 @@ TEST(LabelMapTest, InconsistentOptionsAreRejected) {
   o = FusionOptions();
   o.voxel_size = 0.0;
   EXPECT_FALSE(LabelMap::create(o).has_value());
+}
+
+TEST(LabelMapTest, SchemaNamesTheOptionsAndHoldsTheirRanges) {
+  std::vector<std::string> names;
+  for (const options::Field& f : FusionOptions::schema().fields()) names.push_back(f.name);
+  EXPECT_EQ(names,
+            (std::vector<std::string>{"voxel_size", "new_label_max_labelled", "initial_confidence",
+                                      "confidence_increment", "confidence_decrement",
+                                      "deletion_threshold", "max_confidence", "min_proposal_voxels",
+                                      "observed_min_z", "observed_max_z"}));
+  EXPECT_TRUE(FusionOptions().validate());
+  FusionOptions o;
+  o.confidence_increment = 0.0;  // must be > 0
+  const auto r = o.validate();
+  ASSERT_FALSE(r);
+  EXPECT_EQ(r.error().code, FusionError::kInvalidOptions);
+  EXPECT_NE(r.error().message.find("confidence_increment"), std::string::npos) << r.error().message;
 }
 
 }  // namespace

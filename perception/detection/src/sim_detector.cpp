@@ -1,6 +1,9 @@
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <limits>
 
+#include <vantage/base/options.hpp>
 #include <vantage/perception/sim_detector.hpp>
 
 namespace vantage::perception {
@@ -14,51 +17,79 @@ double ramp_down(double x, double full, double zero) {
   return (zero - x) / (zero - full);
 }
 
-bool in_unit(double v) {
-  return v >= 0.0 && v <= 1.0;
-}
-
 }  // namespace
 
+const options::Schema<SimDetectorOptions>& SimDetectorOptions::schema() {
+  using O = SimDetectorOptions;
+  static const options::Schema<O> s = [] {
+    options::Schema<O> o;
+    o.add("max_probability", &O::max_probability, {0.0, 1.0}, "",
+          "Detection probability of a perfect view")
+        .add("distance_full", &O::distance_full, {0.0, 100.0}, "m",
+             "Distance up to which distance does not lower the probability")
+        .add("distance_zero", &O::distance_zero, {0.0, 100.0}, "m",
+             "Distance from which an object is never detected")
+        .add("angle_full", &O::angle_full, {0.0, 3.1416}, "rad",
+             "Angle off the recognisable side with full probability")
+        .add("angle_zero", &O::angle_zero, {0.0, 3.1416}, "rad",
+             "Angle off the recognisable side from which it is never seen")
+        .add("visible_zero", &O::visible_zero, {0.0, 1.0}, "",
+             "Visible fraction at and below which it is never detected")
+        .add("visible_full", &O::visible_full, {0.0, 1.0}, "",
+             "Visible fraction from which occlusion does not matter")
+        .add("area_zero", &O::area_zero, {1.0, 1e8}, "px",
+             "Visible pixels at and below which it is never detected")
+        .add("area_full", &O::area_full, {1.0, 1e8}, "px",
+             "Visible pixels from which size does not matter")
+        .add("box_jitter", &O::box_jitter, {0.0, 1.0}, "",
+             "Std. dev. of each box edge, fraction of the box side")
+        .add("false_positives_per_frame", &O::false_positives_per_frame, {0.0, 1000.0}, "",
+             "Mean false positives per 640x480 pixels of image")
+        .add("false_positive_classes", &O::false_positive_classes, "", "Classes of false positives")
+        .add("fp_min_size", &O::fp_min_size, {1.0, 1e5}, "px",
+             "Smallest side of a false-positive box")
+        .add("fp_max_size", &O::fp_max_size, {1.0, 1e5}, "px",
+             "Largest side of a false-positive box")
+        .add("fp_score_min", &O::fp_score_min, {0.0, 1.0}, "", "Lowest false-positive score")
+        .add("fp_score_max", &O::fp_score_max, {0.0, 1.0}, "", "Highest false-positive score")
+        .add("seed", &O::seed, {0, std::numeric_limits<std::int64_t>::max()}, "",
+             "Seed of the detector's draws");
+    return o;
+  }();
+  return s;
+}
+
 DetectorResult<void> SimDetectorOptions::validate() const {
-  if (!in_unit(max_probability)) {
-    return fail(DetectorError::kInvalidOptions, "sim: max_probability {} not in [0, 1]",
-                max_probability);
+  if (auto e = schema().check_fields(*this)) {
+    return fail(DetectorError::kInvalidOptions, "sim.{}", *e);
   }
-  if (!(distance_full >= 0.0 && distance_full < distance_zero)) {
+  if (!(distance_full < distance_zero)) {
     return fail(DetectorError::kInvalidOptions,
                 "sim: need 0 <= distance_full ({}) < distance_zero ({})", distance_full,
                 distance_zero);
   }
-  if (!(angle_full >= 0.0 && angle_full < angle_zero)) {
+  if (!(angle_full < angle_zero)) {
     return fail(DetectorError::kInvalidOptions, "sim: need 0 <= angle_full ({}) < angle_zero ({})",
                 angle_full, angle_zero);
   }
-  if (!(in_unit(visible_zero) && in_unit(visible_full) && visible_zero < visible_full)) {
+  if (!(visible_zero < visible_full)) {
     return fail(DetectorError::kInvalidOptions,
                 "sim: need 0 <= visible_zero ({}) < visible_full ({}) <= 1", visible_zero,
                 visible_full);
   }
-  if (!(area_zero > 0.0 && area_zero < area_full)) {
+  if (!(area_zero < area_full)) {
     return fail(DetectorError::kInvalidOptions, "sim: need 0 < area_zero ({}) < area_full ({})",
                 area_zero, area_full);
-  }
-  if (!(box_jitter >= 0.0 && box_jitter <= 1.0)) {
-    return fail(DetectorError::kInvalidOptions, "sim: box_jitter {} not in [0, 1]", box_jitter);
-  }
-  if (!(false_positives_per_frame >= 0.0)) {
-    return fail(DetectorError::kInvalidOptions, "sim: false_positives_per_frame {} is negative",
-                false_positives_per_frame);
   }
   if (false_positives_per_frame > 0.0 && false_positive_classes.empty()) {
     return fail(DetectorError::kInvalidOptions,
                 "sim: false positives requested but false_positive_classes is empty");
   }
-  if (!(fp_min_size >= 1.0 && fp_min_size <= fp_max_size)) {
+  if (!(fp_min_size <= fp_max_size)) {
     return fail(DetectorError::kInvalidOptions,
                 "sim: need 1 <= fp_min_size ({}) <= fp_max_size ({})", fp_min_size, fp_max_size);
   }
-  if (!(in_unit(fp_score_min) && in_unit(fp_score_max) && fp_score_min <= fp_score_max)) {
+  if (!(fp_score_min <= fp_score_max)) {
     return fail(DetectorError::kInvalidOptions,
                 "sim: need 0 <= fp_score_min ({}) <= fp_score_max ({}) <= 1", fp_score_min,
                 fp_score_max);

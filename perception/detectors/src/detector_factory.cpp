@@ -1,5 +1,6 @@
 #include <fmt/format.h>
 
+#include <vantage/base/options.hpp>
 #include <vantage/perception/detector_factory.hpp>
 
 namespace vantage::perception {
@@ -15,6 +16,34 @@ DetectorResult<std::unique_ptr<Detector>> boxed(DetectorResult<T>&& made) {
 
 std::vector<std::string_view> detector_backends() {
   return {"saliency", "dnn", "sim"};
+}
+
+const options::Schema<DetectorOptions>& DetectorOptions::schema() {
+  using O = DetectorOptions;
+  static const options::Schema<O> s = [] {
+    std::vector<std::string> backends;
+    for (const std::string_view b : detector_backends()) backends.emplace_back(b);
+    options::Schema<O> o;
+    o.add("backend", &O::backend, "Detector back-end: saliency | dnn | sim", backends)
+        .nest("saliency", &O::saliency, SaliencyOptions::schema())
+        .nest("dnn", &O::dnn, DnnOptions::schema())
+        .nest("sim", &O::sim, SimDetectorOptions::schema())
+        // Only the chosen back-end must be consistent (a dnn without a model is fine with sim).
+        .check_with([](const O& d) -> std::optional<std::string> {
+          auto ok = d.validate();
+          if (ok) return std::nullopt;
+          return ok.error().message;
+        });
+    return o;
+  }();
+  return s;
+}
+
+DetectorResult<void> DetectorOptions::validate() const {
+  if (auto e = schema().check_fields(*this)) return fail(DetectorError::kInvalidOptions, "{}", *e);
+  if (backend == "saliency") return saliency.validate();
+  if (backend == "dnn") return dnn.validate();
+  return sim.validate();
 }
 
 DetectorResult<std::unique_ptr<Detector>> make_detector(const DetectorOptions& options) {

@@ -2,6 +2,7 @@
 
 #include <opencv2/dnn.hpp>
 
+#include <vantage/base/options.hpp>
 #include <vantage/perception/dnn_detector.hpp>
 
 namespace vantage::perception {
@@ -11,25 +12,49 @@ struct DnnDetector::Network {
   std::vector<std::string> outputs;
 };
 
+const options::Schema<DnnOptions>& DnnOptions::schema() {
+  using O = DnnOptions;
+  // Paths as text: a generic accessor reaches the std::filesystem::path members.
+  static const options::Schema<O> s = [] {
+    options::Schema<O> o;
+    o.add_text(
+         "model", [](auto& d) -> auto& { return d.model; },
+         "Model file (.pb, .onnx, .weights, .caffemodel)")
+        .add_text(
+            "config", [](auto& d) -> auto& { return d.config; },
+            "Model config (.pbtxt, .cfg, .prototxt); empty for ONNX")
+        .add_text(
+            "class_names", [](auto& d) -> auto& { return d.class_names; },
+            "Text file with one class name per line")
+        .add("output_format", &O::output_format,
+             {{"detection_output", DnnOutputFormat::kDetectionOutput},
+              {"yolo", DnnOutputFormat::kYolo},
+              {"yolo_normalized", DnnOutputFormat::kYoloNormalized},
+              {"yolo_v8", DnnOutputFormat::kYoloV8}},
+             "Output layout: detection_output | yolo | yolo_normalized | yolo_v8")
+        .add("input_width", &O::input_width, {1, 8192}, "px", "Network input width")
+        .add("input_height", &O::input_height, {1, 8192}, "px", "Network input height")
+        .add("pixel_scale", &O::pixel_scale, {1e-9, 1e9}, "",
+             "Multiplies pixel values after mean subtraction")
+        .add("network_bgr", &O::network_bgr, "The network expects BGR input")
+        .add("confidence_threshold", &O::confidence_threshold, {0.0, 1.0}, "",
+             "Detections scoring lower are dropped")
+        .add("nms_threshold", &O::nms_threshold, {0.0, 1.0}, "",
+             "Box IoU above which the lower-scored box is suppressed")
+        .add("class_id_offset", &O::class_id_offset, {-1000, 1000}, "",
+             "Subtracted from the network's class index");
+    return o;
+  }();
+  return s;
+}
+
 DetectorResult<void> DnnOptions::validate() const {
+  if (auto e = schema().check_fields(*this)) {
+    return fail(DetectorError::kInvalidOptions, "dnn.{}", *e);
+  }
   if (model.empty()) return fail(DetectorError::kInvalidOptions, "dnn: no model file given");
   if (class_names.empty()) {
     return fail(DetectorError::kInvalidOptions, "dnn: no class names file given");
-  }
-  if (input_width < 1 || input_height < 1 || input_width > 8192 || input_height > 8192) {
-    return fail(DetectorError::kInvalidOptions, "dnn: input size {}x{} not in [1, 8192]",
-                input_width, input_height);
-  }
-  if (!(pixel_scale > 0.0)) {
-    return fail(DetectorError::kInvalidOptions, "dnn: pixel_scale {} must be > 0", pixel_scale);
-  }
-  if (!(confidence_threshold >= 0.0 && confidence_threshold <= 1.0)) {
-    return fail(DetectorError::kInvalidOptions, "dnn: confidence_threshold {} not in [0, 1]",
-                confidence_threshold);
-  }
-  if (!(nms_threshold >= 0.0 && nms_threshold <= 1.0)) {
-    return fail(DetectorError::kInvalidOptions, "dnn: nms_threshold {} not in [0, 1]",
-                nms_threshold);
   }
   return {};
 }

@@ -2,6 +2,7 @@
 #include <cmath>
 #include <unordered_map>
 
+#include <vantage/base/options.hpp>
 #include <vantage/perception/label_map.hpp>
 
 namespace vantage::perception {
@@ -25,29 +26,42 @@ float VoxelLabels::confidence(LabelId label) const {
   return 0.0f;
 }
 
+const options::Schema<FusionOptions>& FusionOptions::schema() {
+  using O = FusionOptions;
+  static const options::Schema<O> s = [] {
+    options::Schema<O> o;
+    o.add("voxel_size", &O::voxel_size, {0.005, 1.0}, "m", "Voxel edge")
+        .add("new_label_max_labelled", &O::new_label_max_labelled, {0.0, 1.0}, "",
+             "Labelled fraction of a proposal below which it gets a new label (seed: 5%)")
+        .add("initial_confidence", &O::initial_confidence, {0.0, 1.0}, "",
+             "Confidence of a newly given label")
+        .add("confidence_increment", &O::confidence_increment, {0.0, 1.0, true}, "",
+             "Gain of a voxel's absorbing label")
+        .add("confidence_decrement", &O::confidence_decrement, {0.0, 1.0, true}, "",
+             "Loss of the other labels in those voxels")
+        .add("deletion_threshold", &O::deletion_threshold, {0.0, 1.0}, "",
+             "A voxel's label below this confidence is deleted")
+        .add("max_confidence", &O::max_confidence, {0.0, 1.0}, "", "Confidence ceiling")
+        .add("min_proposal_voxels", &O::min_proposal_voxels, {1, 1000000}, "",
+             "Proposals with fewer voxels are ignored")
+        .add("observed_min_z", &O::observed_min_z, {-10.0, 10.0}, "m",
+             "Lowest depth point that marks its column seen")
+        .add("observed_max_z", &O::observed_max_z, {-10.0, 10.0}, "m",
+             "Highest depth point that marks its column seen");
+    return o;
+  }();
+  return s;
+}
+
 FusionResult<void> FusionOptions::validate() const {
-  if (!(voxel_size > 0.0 && voxel_size <= 10.0)) {
-    return fail(FusionError::kInvalidOptions, "fusion: voxel_size {} not in (0, 10] m", voxel_size);
+  if (auto e = schema().check_fields(*this)) {
+    return fail(FusionError::kInvalidOptions, "fusion.{}", *e);
   }
-  if (!(new_label_max_labelled >= 0.0 && new_label_max_labelled <= 1.0)) {
-    return fail(FusionError::kInvalidOptions, "fusion: new_label_max_labelled {} not in [0, 1]",
-                new_label_max_labelled);
-  }
-  if (!(deletion_threshold >= 0.0 && deletion_threshold < initial_confidence &&
-        initial_confidence <= max_confidence)) {
+  if (!(deletion_threshold < initial_confidence && initial_confidence <= max_confidence)) {
     return fail(FusionError::kInvalidOptions,
                 "fusion: need 0 <= deletion_threshold ({}) < initial_confidence ({}) <= "
                 "max_confidence ({})",
                 deletion_threshold, initial_confidence, max_confidence);
-  }
-  if (!(confidence_increment > 0.0 && confidence_decrement > 0.0)) {
-    return fail(FusionError::kInvalidOptions,
-                "fusion: confidence_increment ({}) and confidence_decrement ({}) must be > 0",
-                confidence_increment, confidence_decrement);
-  }
-  if (min_proposal_voxels < 1) {
-    return fail(FusionError::kInvalidOptions, "fusion: min_proposal_voxels {} < 1",
-                min_proposal_voxels);
   }
   if (!(observed_min_z < observed_max_z)) {
     return fail(FusionError::kInvalidOptions,

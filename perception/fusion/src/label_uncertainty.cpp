@@ -6,6 +6,7 @@
 #include <limits>
 #include <numbers>
 
+#include <vantage/base/options.hpp>
 #include <vantage/grid/line_iterator.hpp>
 #include <vantage/perception/label_uncertainty.hpp>
 
@@ -126,21 +127,38 @@ grid::GridGeometry label_map_bounds(const LabelMap& map, double resolution, doub
   return g;
 }
 
+const options::Schema<ViewGainOptions>& ViewGainOptions::schema() {
+  using O = ViewGainOptions;
+  // No upper bounds on the ranges but the finite ones; a full turn at most for the angles.
+  constexpr double kFullTurn = 2.0 * std::numbers::pi + 1e-9;
+  constexpr double kFinite = std::numeric_limits<double>::max();
+  static const options::Schema<O> s = [] {
+    options::Schema<O> o;
+    o.add("hfov", &O::hfov, {0.0, kFullTurn, true}, "rad",
+          "Horizontal field of view of a view (2 pi = a panorama)")
+        .add("min_range", &O::min_range, {0.0, kFinite}, "m", "Nearest distance a view sees")
+        .add("max_range", &O::max_range, {0.0, kFinite, true}, "m",
+             "Farthest distance a view sees (> min_range)")
+        .add("angular_step", &O::angular_step, {0.0, kFullTurn, true}, "rad",
+             "Angle between the rays of a view (<= hfov)")
+        .add("occupied_threshold", &O::occupied_threshold, {1, 100}, "%",
+             "Grid values from this on are occupied");
+    return o;
+  }();
+  return s;
+}
+
 FusionResult<void> ViewGainOptions::validate() const {
-  if (!(hfov > 0.0 && hfov <= 2.0 * std::numbers::pi + 1e-9)) {
-    return fail(FusionError::kInvalidOptions, "gain: hfov {} not in (0, 2 pi]", hfov);
+  if (auto e = schema().check_fields(*this)) {
+    return fail(FusionError::kInvalidOptions, "gain.{}", *e);
   }
-  if (!(min_range >= 0.0 && min_range < max_range)) {
+  if (!(min_range < max_range)) {
     return fail(FusionError::kInvalidOptions, "gain: need 0 <= min_range ({}) < max_range ({})",
                 min_range, max_range);
   }
-  if (!(angular_step > 0.0 && angular_step <= hfov)) {
+  if (!(angular_step <= hfov)) {
     return fail(FusionError::kInvalidOptions, "gain: angular_step {} not in (0, hfov]",
                 angular_step);
-  }
-  if (occupied_threshold < 1 || occupied_threshold > 100) {
-    return fail(FusionError::kInvalidOptions, "gain: occupied_threshold {} not in [1, 100]",
-                occupied_threshold);
   }
   return {};
 }

@@ -8,6 +8,7 @@
 #include <fmt/format.h>
 
 #include <vantage/base/json.hpp>
+#include <vantage/base/options.hpp>
 #include <vantage/perception/objects.hpp>
 
 namespace vantage::perception {
@@ -64,18 +65,25 @@ struct Group {
 
 }  // namespace
 
+const options::Schema<ObjectOptions>& ObjectOptions::schema() {
+  using O = ObjectOptions;
+  static const options::Schema<O> s = [] {
+    options::Schema<O> o;
+    o.add("min_voxels", &O::min_voxels, {1, 100000000}, "", "Smaller objects are omitted")
+        .add("min_views", &O::min_views, {1, 100000}, "",
+             "Objects seen in fewer panoramas are omitted")
+        .add("min_confidence", &O::min_confidence, {0.0, 1.0}, "",
+             "Objects of lower mean confidence are omitted")
+        .add("merge_distance", &O::merge_distance, {0.0, 2.0}, "m",
+             "Distance between voxels of one class that join one object");
+    return o;
+  }();
+  return s;
+}
+
 FusionResult<void> ObjectOptions::validate() const {
-  if (min_voxels < 1 || min_views < 1) {
-    return fail(FusionError::kInvalidOptions,
-                "objects: min_voxels ({}) and min_views ({}) must be >= 1", min_voxels, min_views);
-  }
-  if (!(min_confidence >= 0.0 && min_confidence <= 1.0)) {
-    return fail(FusionError::kInvalidOptions, "objects: min_confidence {} not in [0, 1]",
-                min_confidence);
-  }
-  if (!(merge_distance >= 0.0 && merge_distance <= 2.0)) {
-    return fail(FusionError::kInvalidOptions, "objects: merge_distance {} not in [0, 2] m",
-                merge_distance);
+  if (auto e = schema().check_fields(*this)) {
+    return fail(FusionError::kInvalidOptions, "objects.{}", *e);
   }
   return {};
 }

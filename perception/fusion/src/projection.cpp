@@ -2,6 +2,7 @@
 #include <cmath>
 #include <limits>
 
+#include <vantage/base/options.hpp>
 #include <vantage/perception/projection.hpp>
 
 namespace vantage::perception {
@@ -42,19 +43,32 @@ void push_point(std::vector<Eigen::Vector3d>& out, const PixelToPoint& unproject
 
 }  // namespace
 
+const options::Schema<ProjectionOptions>& ProjectionOptions::schema() {
+  using O = ProjectionOptions;
+  static const options::Schema<O> s = [] {
+    options::Schema<O> o;
+    o.add("min_depth", &O::min_depth, {0.0, 100.0}, "m", "Nearer depth values are ignored")
+        .add("max_depth", &O::max_depth, {0.0, 100.0}, "m", "Farther depth values are ignored")
+        .add("pixel_stride", &O::pixel_stride, {1, 64}, "",
+             "Every n-th pixel of a detection is projected")
+        .add("box_depth_band", &O::box_depth_band, {0.001, 10.0}, "m",
+             "Band around a box's median depth that belongs to it")
+        .add("min_height", &O::min_height, {-10.0, 10.0}, "m",
+             "Height above the floor; lower proposal points are dropped")
+        .add("observe_stride", &O::observe_stride, {1, 64}, "",
+             "Pixel stride of the depth points that mark space as seen");
+    return o;
+  }();
+  return s;
+}
+
 FusionResult<void> ProjectionOptions::validate() const {
-  if (!(min_depth >= 0.0 && min_depth < max_depth)) {
+  if (auto e = schema().check_fields(*this)) {
+    return fail(FusionError::kInvalidOptions, "projection.{}", *e);
+  }
+  if (!(min_depth < max_depth)) {
     return fail(FusionError::kInvalidOptions, "fusion: need 0 <= min_depth ({}) < max_depth ({})",
                 min_depth, max_depth);
-  }
-  if (pixel_stride < 1 || observe_stride < 1) {
-    return fail(FusionError::kInvalidOptions,
-                "fusion: pixel_stride ({}) and observe_stride ({}) must be >= 1", pixel_stride,
-                observe_stride);
-  }
-  if (!(box_depth_band > 0.0)) {
-    return fail(FusionError::kInvalidOptions, "fusion: box_depth_band {} must be > 0",
-                box_depth_band);
   }
   return {};
 }

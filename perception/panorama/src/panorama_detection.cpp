@@ -7,6 +7,7 @@
 
 #include <opencv2/core.hpp>
 
+#include <vantage/base/options.hpp>
 #include <vantage/base/pose2.hpp>
 #include <vantage/perception/panorama_detection.hpp>
 
@@ -170,11 +171,21 @@ std::vector<GroundTruthFrame> GroundTruthBuffer::window(Time from, Time to) cons
   return out;
 }
 
+const options::Schema<PanoramaTiling>& PanoramaTiling::schema() {
+  static const options::Schema<PanoramaTiling> s = [] {
+    options::Schema<PanoramaTiling> o;
+    o.add("tile_columns", &PanoramaTiling::tile_columns, {0, 1 << 20}, "",
+          "Columns per tile for saliency and dnn; 0 = the whole panorama at once")
+        .add("overlap_columns", &PanoramaTiling::overlap_columns, {0, 1 << 20}, "",
+             "Columns shared by neighbouring tiles");
+    return o;
+  }();
+  return s;
+}
+
 DetectorResult<void> PanoramaTiling::validate() const {
-  if (tile_columns < 0 || overlap_columns < 0) {
-    return fail(DetectorError::kInvalidOptions,
-                "tiling: tile_columns ({}) and overlap_columns ({}) must be >= 0", tile_columns,
-                overlap_columns);
+  if (auto e = schema().check_fields(*this)) {
+    return fail(DetectorError::kInvalidOptions, "tiling.{}", *e);
   }
   if (tile_columns > 0 && overlap_columns >= tile_columns) {
     return fail(DetectorError::kInvalidOptions,

@@ -4,31 +4,71 @@
 #include <opencv2/imgproc.hpp>
 #include <opencv2/ximgproc/segmentation.hpp>
 
+#include <vantage/base/options.hpp>
 #include <vantage/perception/saliency.hpp>
 
 namespace vantage::perception {
 
+const options::Schema<SaliencyOptions>& SaliencyOptions::schema() {
+  using O = SaliencyOptions;
+  static const options::Schema<O> s = [] {
+    options::Schema<O> o;
+    o.add("center_sigma", &O::center_sigma, {0.1, 100.0}, "px",
+          "VOCUS2 centre smoothing, pixels of the pyramid layer")
+        .add("surround_sigma", &O::surround_sigma, {0.1, 200.0}, "px",
+             "VOCUS2 surround smoothing, pixels (> center_sigma)")
+        .add("start_layer", &O::start_layer, {0, 10}, "",
+             "First pyramid layer used (0 = input resolution)")
+        .add("stop_layer", &O::stop_layer, {0, 10}, "", "Last pyramid layer used")
+        .add("scales_per_layer", &O::scales_per_layer, {1, 8}, "", "Scales per octave")
+        .add("fusion", &O::fusion,
+             {{"mean", SaliencyFusion::kArithmeticMean}, {"max", SaliencyFusion::kMax}},
+             "Fusion of maps across scales and channels: mean | max")
+        .add("min_contrast", &O::min_contrast, {0.0, 1.0}, "",
+             "Raw saliency range below which the image has no salient region")
+        .add("image_scale", &O::image_scale, {0.05, 1.0}, "",
+             "The image is processed resized by this factor")
+        .add("growth_thresholds", &O::growth_thresholds, "",
+             "Region growing thresholds, fractions of the seed's saliency (seed: 0.6 and 0.7)")
+        .add("min_mean_saliency", &O::min_mean_saliency, {0.0, 255.0}, "",
+             "Blobs of lower mean saliency (0..255) are dropped")
+        .add("max_blob_overlap", &O::max_blob_overlap, {0.0, 1.0}, "",
+             "Pixel IoU above which the lower-scored blob is dropped")
+        .add("max_blobs_per_threshold", &O::max_blobs_per_threshold, {1, 1000}, "",
+             "Seeds tried per growth threshold")
+        .add("min_blob_area", &O::min_blob_area, {1, 100000000}, "px", "Pixels of a blob")
+        .add("segmentation_sigma", &O::segmentation_sigma, {0.0, 10.0}, "",
+             "Felzenszwalb-Huttenlocher smoothing")
+        .add("segmentation_k", &O::segmentation_k, {0.0, 1e6, true}, "",
+             "Felzenszwalb-Huttenlocher scale k")
+        .add("segmentation_min_size", &O::segmentation_min_size, {1, 100000000}, "px",
+             "Pixels of the smallest segment")
+        .add("segment_min_overlap", &O::segment_min_overlap, {0.0, 1.0, true}, "",
+             "Fraction of a segment inside a blob to join it")
+        .add("segment_fallback_overlap", &O::segment_fallback_overlap, {0.0, 1.0, true}, "",
+             "Lowest segment overlap tried when none reaches segment_min_overlap")
+        .add("segment_overlap_step", &O::segment_overlap_step, {0.001, 1.0}, "",
+             "Step of that fallback")
+        .add("max_candidate_iou", &O::max_candidate_iou, {0.0, 1.0}, "",
+             "Mask IoU above which a lower-ranked candidate is dropped")
+        .add("class_name", &O::class_name, "Class name of every saliency detection");
+    return o;
+  }();
+  return s;
+}
+
 DetectorResult<void> SaliencyOptions::validate() const {
-  if (!(center_sigma > 0.0 && surround_sigma > center_sigma)) {
+  if (auto e = schema().check_fields(*this)) {
+    return fail(DetectorError::kInvalidOptions, "saliency.{}", *e);
+  }
+  if (!(surround_sigma > center_sigma)) {
     return fail(DetectorError::kInvalidOptions,
                 "saliency: need 0 < center_sigma ({}) < surround_sigma ({})", center_sigma,
                 surround_sigma);
   }
-  if (!(start_layer >= 0 && stop_layer >= start_layer && stop_layer <= 16)) {
+  if (!(stop_layer >= start_layer)) {
     return fail(DetectorError::kInvalidOptions,
-                "saliency: need 0 <= start_layer ({}) <= stop_layer ({}) <= 16", start_layer,
-                stop_layer);
-  }
-  if (!(scales_per_layer >= 1 && scales_per_layer <= 8)) {
-    return fail(DetectorError::kInvalidOptions, "saliency: scales_per_layer {} not in [1, 8]",
-                scales_per_layer);
-  }
-  if (!(min_contrast >= 0.0))
-    return fail(DetectorError::kInvalidOptions, "saliency: min_contrast {} is negative",
-                min_contrast);
-  if (!(image_scale > 0.0 && image_scale <= 1.0)) {
-    return fail(DetectorError::kInvalidOptions, "saliency: image_scale {} not in (0, 1]",
-                image_scale);
+                "saliency: need start_layer ({}) <= stop_layer ({})", start_layer, stop_layer);
   }
   if (growth_thresholds.empty())
     return fail(DetectorError::kInvalidOptions, "saliency: growth_thresholds is empty");
@@ -36,42 +76,10 @@ DetectorResult<void> SaliencyOptions::validate() const {
     if (!(t > 0.0 && t <= 1.0))
       return fail(DetectorError::kInvalidOptions, "saliency: growth threshold {} not in (0, 1]", t);
   }
-  if (!(min_mean_saliency >= 0.0 && min_mean_saliency <= 255.0)) {
-    return fail(DetectorError::kInvalidOptions, "saliency: min_mean_saliency {} not in [0, 255]",
-                min_mean_saliency);
-  }
-  if (!(max_blob_overlap >= 0.0 && max_blob_overlap <= 1.0)) {
-    return fail(DetectorError::kInvalidOptions, "saliency: max_blob_overlap {} not in [0, 1]",
-                max_blob_overlap);
-  }
-  if (max_blobs_per_threshold < 1) {
-    return fail(DetectorError::kInvalidOptions, "saliency: max_blobs_per_threshold {} < 1",
-                max_blobs_per_threshold);
-  }
-  if (min_blob_area < 1)
-    return fail(DetectorError::kInvalidOptions, "saliency: min_blob_area {} < 1", min_blob_area);
-  if (!(segmentation_sigma >= 0.0 && segmentation_k > 0.0 && segmentation_min_size >= 1)) {
-    return fail(DetectorError::kInvalidOptions,
-                "saliency: segmentation needs sigma >= 0 ({}), k > 0 ({}), min_size >= 1 ({})",
-                segmentation_sigma, segmentation_k, segmentation_min_size);
-  }
-  if (!(segment_min_overlap > 0.0 && segment_min_overlap <= 1.0)) {
-    return fail(DetectorError::kInvalidOptions, "saliency: segment_min_overlap {} not in (0, 1]",
-                segment_min_overlap);
-  }
-  if (!(segment_fallback_overlap > 0.0 && segment_fallback_overlap <= segment_min_overlap)) {
+  if (!(segment_fallback_overlap <= segment_min_overlap)) {
     return fail(DetectorError::kInvalidOptions,
                 "saliency: need 0 < segment_fallback_overlap ({}) <= segment_min_overlap ({})",
                 segment_fallback_overlap, segment_min_overlap);
-  }
-  if (segment_fallback_overlap < segment_min_overlap && !(segment_overlap_step > 0.0)) {
-    return fail(DetectorError::kInvalidOptions,
-                "saliency: segment_overlap_step {} must be > 0 with a fallback overlap",
-                segment_overlap_step);
-  }
-  if (!(max_candidate_iou >= 0.0 && max_candidate_iou <= 1.0)) {
-    return fail(DetectorError::kInvalidOptions, "saliency: max_candidate_iou {} not in [0, 1]",
-                max_candidate_iou);
   }
   return {};
 }

@@ -30,6 +30,7 @@
 #include <string>
 #include <vector>
 
+#include <vantage/base/options_fwd.hpp>
 #include <vantage/perception/detection.hpp>
 
 namespace vantage::perception {
@@ -56,8 +57,11 @@ struct SimDetectorOptions {
 
   std::uint64_t seed = 1;
 
-  /// Checks ranges (probabilities in [0, 1], full < zero, sizes > 0, ...).
+  /// Checks the ranges of schema(), then full < zero, fp_min_size <= fp_max_size, ... and
+  /// false-positive classes when false positives are asked for.
   DetectorResult<void> validate() const;
+  /// Names, ranges, units and descriptions of the options (parameters "sim.*").
+  static const options::Schema<SimDetectorOptions>& schema();
 };
 
 /// The model's detection probability of one object (the formula above), in [0, 1].

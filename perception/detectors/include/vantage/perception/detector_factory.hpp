@@ -6,6 +6,7 @@
 #include <string_view>
 #include <vector>
 
+#include <vantage/base/options_fwd.hpp>
 #include <vantage/perception/detection.hpp>
 #include <vantage/perception/dnn_detector.hpp>
 #include <vantage/perception/saliency.hpp>
@@ -18,6 +19,13 @@ struct DetectorOptions {
   SaliencyOptions saliency;
   DnnOptions dnn;
   SimDetectorOptions sim;
+
+  /// The ranges of schema(), then the chosen back-end's own checks (the others' options are
+  /// not used, so they need only be in range).
+  DetectorResult<void> validate() const;
+  /// "backend" (one of detector_backends()) and each back-end's options under its name:
+  /// "saliency.*", "dnn.*" (all but mean), "sim.*".
+  static const options::Schema<DetectorOptions>& schema();
 };
 
 /// The back-end names make_detector accepts.

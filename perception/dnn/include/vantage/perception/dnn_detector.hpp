@@ -21,6 +21,7 @@
 #include <string>
 #include <vector>
 
+#include <vantage/base/options_fwd.hpp>
 #include <vantage/perception/detection.hpp>
 
 namespace vantage::perception {
@@ -44,7 +45,11 @@ struct DnnOptions {
   /// 1-based label map whose background class is not in the file).
   int class_id_offset = 0;
 
+  /// The ranges of the options (schema()), then a model and a class names file are given.
   DetectorResult<void> validate() const;
+  /// Names, ranges, units and descriptions of the options (parameters "dnn.*"), all but `mean`
+  /// (a cv::Scalar: whoever binds the options carries it as a list of 3 or 4 numbers).
+  static const options::Schema<DnnOptions>& schema();
 };
 
 /// Class names, one per line (trailing whitespace and '\r' stripped; empty lines kept so that

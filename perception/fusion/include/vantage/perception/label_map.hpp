@@ -32,6 +32,7 @@
 
 #include <Eigen/Core>
 
+#include <vantage/base/options_fwd.hpp>
 #include <vantage/base/result.hpp>
 
 namespace vantage::perception {
@@ -100,8 +101,11 @@ struct FusionOptions {
   double observed_min_z = -0.1;  ///< metres, band of depth points that mark columns seen
   double observed_max_z = 2.0;
 
-  /// 0 <= deletion_threshold < initial_confidence <= max_confidence, increments > 0, ...
+  /// The ranges of schema(), then deletion_threshold < initial_confidence <= max_confidence
+  /// and observed_min_z < observed_max_z.
   FusionResult<void> validate() const;
+  /// Names, ranges, units and descriptions of the options (parameters "fusion.*").
+  static const options::Schema<FusionOptions>& schema();
 };
 
 /// One 2D detection brought into 3D: its points in the map frame.

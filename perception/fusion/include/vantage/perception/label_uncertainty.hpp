@@ -21,6 +21,7 @@
 #include <span>
 #include <vector>
 
+#include <vantage/base/options_fwd.hpp>
 #include <vantage/base/pose2.hpp>
 #include <vantage/grid/grid_geometry.hpp>
 #include <vantage/grid/occupancy_grid.hpp>
@@ -64,7 +65,10 @@ struct ViewGainOptions {
   double angular_step = 0.00872665;  ///< radians between rays (0.5 deg)
   int occupied_threshold = 65;       ///< grid values >= this are occupied (map_server's 0.65)
 
+  /// The ranges of schema(), then min_range < max_range and angular_step <= hfov.
   FusionResult<void> validate() const;
+  /// Names, ranges, units and descriptions of the options.
+  static const options::Schema<ViewGainOptions>& schema();
 };
 
 /// The label information gain of viewing from `candidate` (m^2, see above). The uncertainty map

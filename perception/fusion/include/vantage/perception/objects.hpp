@@ -18,6 +18,7 @@
 
 #include <Eigen/Core>
 
+#include <vantage/base/options_fwd.hpp>
 #include <vantage/perception/label_map.hpp>
 
 namespace vantage::perception {
@@ -38,7 +39,10 @@ struct ObjectOptions {
   double min_confidence = 0.0;  ///< objects of lower mean confidence are not reported
   double merge_distance = 0.1;  ///< metres between voxel centres; 0 = merge only on shared voxels
 
+  /// The ranges of schema().
   FusionResult<void> validate() const;
+  /// Names, ranges, units and descriptions of the options (parameters "objects.*").
+  static const options::Schema<ObjectOptions>& schema();
 };
 
 struct FusedObject {

@@ -19,6 +19,7 @@
 #include <opencv2/core.hpp>
 
 #include <vantage/base/camera_model.hpp>
+#include <vantage/base/options_fwd.hpp>
 #include <vantage/perception/detection.hpp>
 #include <vantage/perception/label_map.hpp>
 
@@ -32,7 +33,10 @@ struct ProjectionOptions {
   double min_height = 0.03;     ///< metres above the floor; lower proposal points are dropped
   int observe_stride = 4;       ///< pixel stride of the depth points that mark space as seen
 
+  /// The ranges of schema(), then min_depth < max_depth.
   FusionResult<void> validate() const;
+  /// Names, ranges, units and descriptions of the options (parameters "projection.*").
+  static const options::Schema<ProjectionOptions>& schema();
 };
 
 /// The point (sensor frame, metres) seen at integer pixel (u, v) with depth value `depth`

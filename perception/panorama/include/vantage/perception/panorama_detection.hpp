@@ -25,6 +25,7 @@
 
 #include <Eigen/Geometry>
 
+#include <vantage/base/options_fwd.hpp>
 #include <vantage/base/time.hpp>
 #include <vantage/mapping/panorama.hpp>
 #include <vantage/perception/detection.hpp>
@@ -96,7 +97,10 @@ struct PanoramaTiling {
   /// tile); the tiles wrap around the seam.
   int overlap_columns = 0;
 
+  /// The ranges of schema(), then overlap_columns < tile_columns when tiling.
   DetectorResult<void> validate() const;
+  /// Names, ranges and descriptions of the options (parameters "tiling.*").
+  static const options::Schema<PanoramaTiling>& schema();
 };
 
 /// Detections of `detector` on an rgb8 panorama (CV_8UC3, the full 360 degrees), best score

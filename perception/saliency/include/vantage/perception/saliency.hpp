@@ -24,6 +24,7 @@
 
 #include <opencv2/core.hpp>
 
+#include <vantage/base/options_fwd.hpp>
 #include <vantage/perception/detection.hpp>
 
 namespace vantage::perception {
@@ -73,7 +74,12 @@ struct SaliencyOptions {
   double max_candidate_iou = 0.9;
   std::string class_name = "object";  ///< class of every saliency detection
 
+  /// The ranges of the options (schema()), then 0 < center_sigma < surround_sigma,
+  /// start_layer <= stop_layer, growth thresholds in (0, 1] (at least one) and
+  /// segment_fallback_overlap <= segment_min_overlap.
   DetectorResult<void> validate() const;
+  /// Names, ranges, units and descriptions of the options (parameters "saliency.*").
+  static const options::Schema<SaliencyOptions>& schema();
 };
 
 /// The VOCUS2 saliency map of an rgb8 image (CV_8UC3, RGB order): CV_32F in [0, 1], same size.
