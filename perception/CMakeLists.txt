@@ -6,7 +6,9 @@
 #   detectors  the factory choosing a back-end by name
 #   fusion     voxel label fusion, fused objects, label uncertainty and view gain, evaluation
 #   panorama   detection on cylindrical panoramas (needs the mapping module's panoramas)
-#   planning   the nbv_labels and nbv_combined goal selectors (needs the planner module)
+#   planning   the nbv_labels and nbv_combined goal selectors, a planner plugin (needs the
+#              planner module)
+# With the framework: components/convert (messages <-> these types) and the components.
 find_package(OpenCV 4.6 REQUIRED COMPONENTS core imgproc ximgproc dnn)
 add_subdirectory(detection)
 add_subdirectory(saliency)
@@ -19,6 +21,9 @@ if(TARGET vantage_panorama)
 endif()
 if(TARGET vantage_planner)
   add_subdirectory(planning)
+endif()
+if(VANTAGE_BUILD_FRAMEWORK)
+  add_subdirectory(components/convert)
 endif()
 if(VANTAGE_BUILD_FRAMEWORK AND TARGET vantage_perception_panorama)
   add_subdirectory(components)

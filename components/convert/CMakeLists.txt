@@ -12,11 +12,3 @@ if(TARGET vantage_angle_grid AND TARGET vantage_panorama)
     PUBLIC_LIBS vantage::convert vantage::angle_grid vantage::panorama
   )
 endif()
-# vantage_convert_perception: the perception module's messages (2D detections, simulator ground
-# truth, fused objects); built when that module is.
-if(TARGET vantage_detection AND TARGET vantage_fusion)
-  vantage_library(convert_perception
-    SOURCES src/detection.cpp
-    PUBLIC_LIBS vantage::convert vantage::detection vantage::fusion
-  )
-endif()

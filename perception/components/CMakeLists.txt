@@ -3,5 +3,5 @@ vantage_component_library(vantage_perception_components
   SOURCES detector_component.cpp fusion_component.cpp
   CLASSES vantage::perception::DetectorNode vantage::perception::FusionNode
   LIBS vantage::detectors vantage::fusion vantage::perception_panorama vantage::convert
-       vantage::convert_mapping vantage::convert_perception fmt::fmt
+       vantage::mapping_convert vantage::perception_convert fmt::fmt
 )

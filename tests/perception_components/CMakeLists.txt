@@ -7,7 +7,7 @@ vantage_test(vantage_perception_panorama_test
   SOURCES
     panorama_detection_test.cpp
     convert_detection_test.cpp
-  LIBS vantage::perception_panorama vantage::convert_perception opencv_imgproc)
+  LIBS vantage::perception_panorama vantage::perception_convert opencv_imgproc)
 
 if(TARGET vantage_perception_planning)
   vantage_test(vantage_perception_planning_test
@@ -22,8 +22,8 @@ vantage_test(vantage_perception_components_test
     fusion_component_test.cpp
   LIBS
     vantage::runtime
-    vantage::convert_mapping
-    vantage::convert_perception
+    vantage::mapping_convert
+    vantage::perception_convert
     vantage::perception_panorama
     vantage::sim
     opencv_imgproc

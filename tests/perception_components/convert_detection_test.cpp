@@ -4,8 +4,8 @@
 
 #include <gtest/gtest.h>
 
-#include <vantage/convert/detection.hpp>
 #include <vantage/convert/geometry.hpp>
+#include <vantage/perception/convert/detection.hpp>
 
 namespace vantage::convert {
 namespace {

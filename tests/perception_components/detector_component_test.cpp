@@ -15,8 +15,8 @@
 #include <gtest/gtest.h>
 
 #include <vantage/convert/geometry.hpp>
-#include <vantage/convert/panorama.hpp>
 #include <vantage/executor.hpp>
+#include <vantage/mapping/convert/panorama.hpp>
 
 #include "panorama_scene.hpp"
 #include <vantage_msgs/msg/objects_in_view.hpp>

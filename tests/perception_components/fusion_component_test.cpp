@@ -13,11 +13,11 @@
 
 #include <gtest/gtest.h>
 
-#include <vantage/convert/detection.hpp>
 #include <vantage/convert/geometry.hpp>
 #include <vantage/convert/occupancy_grid.hpp>
-#include <vantage/convert/panorama.hpp>
 #include <vantage/executor.hpp>
+#include <vantage/mapping/convert/panorama.hpp>
+#include <vantage/perception/convert/detection.hpp>
 
 #include "panorama_scene.hpp"
 #include <nav_msgs/msg/occupancy_grid.hpp>

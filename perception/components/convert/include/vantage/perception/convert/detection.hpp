@@ -1,8 +1,8 @@
 #pragma once
 // The perception module's messages: vision_msgs/Detection2DArray <-> perception::Detection,
 // vantage_msgs/ObjectInView (simulator ground truth) -> ObjectInView + world box, and fused
-// objects -> vision_msgs/Detection3DArray and vantage_msgs/FusedObjects. Built when the
-// perception module is (vantage::convert_perception).
+// objects -> vision_msgs/Detection3DArray and vantage_msgs/FusedObjects. Built with the
+// perception module and the framework (vantage::perception_convert).
 //
 // Detection2D: bbox.center = box centre, size_x/size_y = width/height (pixels), theta 0;
 // results = one ObjectHypothesisWithPose {class_id = class name, score} (pose unused: identity);

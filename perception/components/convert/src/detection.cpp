@@ -3,8 +3,8 @@
 
 #include <Eigen/Geometry>
 
-#include <vantage/convert/detection.hpp>
 #include <vantage/convert/geometry.hpp>
+#include <vantage/perception/convert/detection.hpp>
 
 namespace vantage::convert {
 namespace {
