@@ -14,7 +14,8 @@
 // probability, the projection of its world box into the panorama its box. The world boxes must
 // be in the panorama's frame (map). A panorama that arrives before the ground truth of its last
 // frame waits for it, at most sim.ground_truth_wait seconds (node clock), then is detected on
-// what has arrived.
+// what has arrived. The tiling (tiling.*) may be set at run time; the other parameters are
+// fixed when the node starts.
 //
 // (vantage::perception::Detector is the library's detector interface, hence the Node suffix.)
 
@@ -28,14 +29,15 @@
 
 #include <fmt/format.h>
 
+#include <vantage/base/options.hpp>
 #include <vantage/component.hpp>
-#include <vantage/convert/detection.hpp>
 #include <vantage/convert/geometry.hpp>
 #include <vantage/convert/image.hpp>
+#include <vantage/option_binding.hpp>
+#include <vantage/perception/convert/detection.hpp>
 #include <vantage/perception/detector_factory.hpp>
 #include <vantage/perception/panorama_detection.hpp>
 
-#include "declare.hpp"
 #include <vantage_msgs/msg/objects_in_view.hpp>
 #include <vantage_msgs/msg/panorama.hpp>
 #include <vision_msgs/msg/detection2_d_array.hpp>
@@ -43,185 +45,63 @@
 namespace vantage::perception {
 namespace {
 
-using detail::declare_double;
-using detail::declare_int;
-using detail::declare_integer;
-using detail::declare_plain;
+// The detector's parameters: the library's options (backend, saliency.*, dnn.*, sim.*), dnn.mean
+// as the list parameters carry it, and the ground-truth buffer of the sim back-end.
+struct Options {
+  DetectorOptions detector;
+  std::vector<double> dnn_mean = {0.0, 0.0, 0.0};  ///< DnnOptions::mean (3 or 4 values)
+  double ground_truth_keep = 120.0;                ///< seconds
+  double ground_truth_wait = 1.0;                  ///< seconds
 
-SaliencyOptions declare_saliency(Node& n, std::vector<std::string>& errors) {
-  SaliencyOptions o;
-  const std::string p = "saliency.";
-  o.center_sigma = declare_double(n, p + "center_sigma", o.center_sigma, 0.1, 100.0,
-                                  "VOCUS2 centre smoothing, pixels of the pyramid layer");
-  o.surround_sigma = declare_double(n, p + "surround_sigma", o.surround_sigma, 0.1, 200.0,
-                                    "VOCUS2 surround smoothing, pixels (> center_sigma)");
-  o.start_layer = declare_int(n, p + "start_layer", o.start_layer, 0, 10,
-                              "First pyramid layer used (0 = input resolution)");
-  o.stop_layer = declare_int(n, p + "stop_layer", o.stop_layer, 0, 10, "Last pyramid layer used");
-  o.scales_per_layer =
-      declare_int(n, p + "scales_per_layer", o.scales_per_layer, 1, 8, "Scales per octave");
-  const std::string fusion = declare_plain<std::string>(
-      n, p + "fusion", "mean", "Fusion of maps across scales and channels: mean | max");
-  if (fusion == "mean") {
-    o.fusion = SaliencyFusion::kArithmeticMean;
-  } else if (fusion == "max") {
-    o.fusion = SaliencyFusion::kMax;
-  } else {
-    errors.push_back(fmt::format("saliency.fusion must be 'mean' or 'max', got '{}'", fusion));
+  DetectorResult<void> validate() const {
+    if (dnn_mean.size() != 3 && dnn_mean.size() != 4) {
+      return fail(DetectorError::kInvalidOptions, "dnn.mean must have 3 values, got {}",
+                  dnn_mean.size());
+    }
+    return {};
   }
-  o.min_contrast = declare_double(n, p + "min_contrast", o.min_contrast, 0.0, 1.0,
-                                  "Raw saliency range below which the image has no salient region");
-  o.image_scale = declare_double(n, p + "image_scale", o.image_scale, 0.05, 1.0,
-                                 "The image is processed resized by this factor");
-  o.growth_thresholds = declare_plain<std::vector<double>>(
-      n, p + "growth_thresholds", o.growth_thresholds,
-      "Region growing thresholds, fractions of the seed's saliency (seed: 0.6 and 0.7)");
-  o.min_mean_saliency = declare_double(n, p + "min_mean_saliency", o.min_mean_saliency, 0.0, 255.0,
-                                       "Blobs of lower mean saliency (0..255) are dropped");
-  o.max_blob_overlap = declare_double(n, p + "max_blob_overlap", o.max_blob_overlap, 0.0, 1.0,
-                                      "Pixel IoU above which the lower-scored blob is dropped");
-  o.max_blobs_per_threshold =
-      declare_int(n, p + "max_blobs_per_threshold", o.max_blobs_per_threshold, 1, 1000,
-                  "Seeds tried per growth threshold");
-  o.min_blob_area =
-      declare_int(n, p + "min_blob_area", o.min_blob_area, 1, 100000000, "Pixels of a blob");
-  o.segmentation_sigma = declare_double(n, p + "segmentation_sigma", o.segmentation_sigma, 0.0,
-                                        10.0, "Felzenszwalb-Huttenlocher smoothing");
-  o.segmentation_k = declare_double(n, p + "segmentation_k", o.segmentation_k, 0.0, 1e6,
-                                    "Felzenszwalb-Huttenlocher scale k");
-  o.segmentation_min_size = declare_int(n, p + "segmentation_min_size", o.segmentation_min_size, 1,
-                                        100000000, "Pixels of the smallest segment");
-  o.segment_min_overlap = declare_double(n, p + "segment_min_overlap", o.segment_min_overlap, 0.0,
-                                         1.0, "Fraction of a segment inside a blob to join it");
-  o.segment_fallback_overlap =
-      declare_double(n, p + "segment_fallback_overlap", o.segment_fallback_overlap, 0.0, 1.0,
-                     "Lowest segment overlap tried when none reaches segment_min_overlap");
-  o.segment_overlap_step = declare_double(n, p + "segment_overlap_step", o.segment_overlap_step,
-                                          0.001, 1.0, "Step of that fallback");
-  o.max_candidate_iou = declare_double(n, p + "max_candidate_iou", o.max_candidate_iou, 0.0, 1.0,
-                                       "Mask IoU above which a lower-ranked candidate is dropped");
-  o.class_name = declare_plain<std::string>(n, p + "class_name", o.class_name,
-                                            "Class name of every saliency detection");
-  return o;
-}
 
-DnnOptions declare_dnn(Node& n, std::vector<std::string>& errors) {
-  DnnOptions o;
-  const std::string p = "dnn.";
-  o.model = declare_plain<std::string>(n, p + "model", "",
-                                       "Model file (.pb, .onnx, .weights, .caffemodel)");
-  o.config = declare_plain<std::string>(n, p + "config", "",
-                                        "Model config (.pbtxt, .cfg, .prototxt); empty for ONNX");
-  o.class_names = declare_plain<std::string>(n, p + "class_names", "",
-                                             "Text file with one class name per line");
-  const std::string format = declare_plain<std::string>(
-      n, p + "output_format", "detection_output",
-      "Output layout: detection_output | yolo | yolo_normalized | yolo_v8");
-  if (format == "detection_output") {
-    o.output_format = DnnOutputFormat::kDetectionOutput;
-  } else if (format == "yolo") {
-    o.output_format = DnnOutputFormat::kYolo;
-  } else if (format == "yolo_normalized") {
-    o.output_format = DnnOutputFormat::kYoloNormalized;
-  } else if (format == "yolo_v8") {
-    o.output_format = DnnOutputFormat::kYoloV8;
-  } else {
-    errors.push_back(fmt::format(
-        "dnn.output_format must be detection_output, yolo, yolo_normalized or yolo_v8, got '{}'",
-        format));
+  /// The detector's options with dnn.mean applied.
+  DetectorOptions detector_options() const {
+    DetectorOptions d = detector;
+    const std::vector<double>& m = dnn_mean;
+    d.dnn.mean = cv::Scalar(m[0], m[1], m[2], m.size() == 4 ? m[3] : 0.0);
+    return d;
   }
-  o.input_width = declare_int(n, p + "input_width", o.input_width, 1, 8192, "Network input width");
-  o.input_height =
-      declare_int(n, p + "input_height", o.input_height, 1, 8192, "Network input height");
-  o.pixel_scale = declare_double(n, p + "pixel_scale", o.pixel_scale, 1e-9, 1e9,
-                                 "Multiplies pixel values after mean subtraction");
-  const std::vector<double> mean = declare_plain<std::vector<double>>(
-      n, p + "mean", {0.0, 0.0, 0.0}, "Subtracted per channel (3 values, network channel order)");
-  if (mean.size() == 3 || mean.size() == 4) {
-    o.mean = cv::Scalar(mean[0], mean[1], mean[2], mean.size() == 4 ? mean[3] : 0.0);
-  } else {
-    errors.push_back(fmt::format("dnn.mean must have 3 values, got {}", mean.size()));
-  }
-  o.network_bgr =
-      declare_plain<bool>(n, p + "network_bgr", o.network_bgr, "The network expects BGR input");
-  o.confidence_threshold = declare_double(n, p + "confidence_threshold", o.confidence_threshold,
-                                          0.0, 1.0, "Detections scoring lower are dropped");
-  o.nms_threshold = declare_double(n, p + "nms_threshold", o.nms_threshold, 0.0, 1.0,
-                                   "Box IoU above which the lower-scored box is suppressed");
-  o.class_id_offset = declare_int(n, p + "class_id_offset", o.class_id_offset, -1000, 1000,
-                                  "Subtracted from the network's class index");
-  return o;
-}
 
-SimDetectorOptions declare_sim(Node& n) {
-  SimDetectorOptions o;
-  const std::string p = "sim.";
-  o.max_probability = declare_double(n, p + "max_probability", o.max_probability, 0.0, 1.0,
-                                     "Detection probability of a perfect view");
-  o.distance_full = declare_double(n, p + "distance_full", o.distance_full, 0.0, 100.0,
-                                   "Metres up to which distance does not lower the probability");
-  o.distance_zero = declare_double(n, p + "distance_zero", o.distance_zero, 0.0, 100.0,
-                                   "Metres from which an object is never detected");
-  o.angle_full = declare_double(n, p + "angle_full", o.angle_full, 0.0, 3.1416,
-                                "Radians off the recognisable side with full probability");
-  o.angle_zero = declare_double(n, p + "angle_zero", o.angle_zero, 0.0, 3.1416,
-                                "Radians off the recognisable side from which it is never seen");
-  o.visible_zero = declare_double(n, p + "visible_zero", o.visible_zero, 0.0, 1.0,
-                                  "Visible fraction at and below which it is never detected");
-  o.visible_full = declare_double(n, p + "visible_full", o.visible_full, 0.0, 1.0,
-                                  "Visible fraction from which occlusion does not matter");
-  o.area_zero = declare_double(n, p + "area_zero", o.area_zero, 1.0, 1e8,
-                               "Visible pixels at and below which it is never detected");
-  o.area_full = declare_double(n, p + "area_full", o.area_full, 1.0, 1e8,
-                               "Visible pixels from which size does not matter");
-  o.box_jitter = declare_double(n, p + "box_jitter", o.box_jitter, 0.0, 1.0,
-                                "Std. dev. of each box edge, fraction of the box side");
-  o.false_positives_per_frame =
-      declare_double(n, p + "false_positives_per_frame", o.false_positives_per_frame, 0.0, 1000.0,
-                     "Mean false positives per 640x480 pixels of image");
-  o.false_positive_classes = declare_plain<std::vector<std::string>>(
-      n, p + "false_positive_classes", o.false_positive_classes, "Classes of false positives");
-  o.fp_min_size = declare_double(n, p + "fp_min_size", o.fp_min_size, 1.0, 1e5,
-                                 "Pixels, smallest side of a false-positive box");
-  o.fp_max_size = declare_double(n, p + "fp_max_size", o.fp_max_size, 1.0, 1e5,
-                                 "Pixels, largest side of a false-positive box");
-  o.fp_score_min = declare_double(n, p + "fp_score_min", o.fp_score_min, 0.0, 1.0,
-                                  "Lowest false-positive score");
-  o.fp_score_max = declare_double(n, p + "fp_score_max", o.fp_score_max, 0.0, 1.0,
-                                  "Highest false-positive score");
-  o.seed = static_cast<std::uint64_t>(
-      declare_integer(n, p + "seed", static_cast<std::int64_t>(o.seed), 0,
-                      std::numeric_limits<std::int64_t>::max(), "Seed of the detector's draws"));
-  return o;
-}
+  static const options::Schema<Options>& schema() {
+    static const options::Schema<Options> s = [] {
+      options::Schema<Options> o;
+      o.nest("", &Options::detector, DetectorOptions::schema())
+          .add("dnn.mean", &Options::dnn_mean, "",
+               "Subtracted per channel (3 values, network channel order)")
+          .add("sim.ground_truth_keep", &Options::ground_truth_keep, {1.0, 3600.0}, "s",
+               "Ground-truth frames kept (longer than a panorama's capture window)")
+          .add("sim.ground_truth_wait", &Options::ground_truth_wait, {0.0, 60.0}, "s",
+               "Time a panorama waits for the ground truth of its last frame");
+      return o;
+    }();
+    return s;
+  }
+};
 
 }  // namespace
 
 class DetectorNode : public Node {
  public:
   explicit DetectorNode(const NodeOptions& options) : Node("detector", options) {
-    std::vector<std::string> errors;
-    options_.backend = declare_plain<std::string>(*this, "backend", options_.backend,
-                                                  "Detector back-end: saliency | dnn | sim");
-    options_.saliency = declare_saliency(*this, errors);
-    options_.dnn = declare_dnn(*this, errors);
-    options_.sim = declare_sim(*this);
-    const double keep = declare_double(
-        *this, "sim.ground_truth_keep", 120.0, 1.0, 3600.0,
-        "Seconds of ground-truth frames kept (longer than a panorama's capture window)");
-    const double wait =
-        declare_double(*this, "sim.ground_truth_wait", 1.0, 0.0, 60.0,
-                       "Seconds a panorama waits for the ground truth of its last frame");
-    tiling_.tile_columns =
-        declare_int(*this, "tiling.tile_columns", 0, 0, 1 << 20,
-                    "Columns per tile for saliency and dnn; 0 = the whole panorama at once");
-    tiling_.overlap_columns = declare_int(*this, "tiling.overlap_columns", 0, 0, 1 << 20,
-                                          "Columns shared by neighbouring tiles");
-    if (auto ok = tiling_.validate(); !ok) errors.push_back(ok.error().message);
-    if (!errors.empty()) {
-      for (std::string& e : errors) report_configuration_error(std::move(e));
-      return;
-    }
+    // The detector is built once: its options are fixed. The tiling is read at every panorama
+    // and may change at run time.
+    const auto bound = vantage::bind(*this, "", Options::schema());
+    tiling_ =
+        vantage::bind<PanoramaTiling>(*this, "tiling", PanoramaTiling::schema(), PanoramaTiling{},
+                                      [this](const PanoramaTiling& t) {
+                                        logger().info("tiling: {} columns per tile, {} shared",
+                                                      t.tile_columns, t.overlap_columns);
+                                      });
+    if (!bound || !tiling_) return;
+    const Options o = bound->get();
+    options_ = o.detector_options();
     auto made = make_detector(options_);
     if (!made) {
       report_configuration_error(made.error().message);
@@ -237,11 +117,11 @@ class DetectorNode : public Node {
           on_panorama(std::move(m));
         });
     if (options_.backend == "sim") {
-      ground_truth_ = std::make_unique<GroundTruthBuffer>(from_seconds(keep));
+      ground_truth_ = std::make_unique<GroundTruthBuffer>(from_seconds(o.ground_truth_keep));
       ground_truth_subscription_ = create_subscription<vantage_msgs::msg::ObjectsInView>(
           "ground_truth/objects_in_view", QoS{}.keep_last(100),
           [this](const vantage_msgs::msg::ObjectsInView& m) { on_ground_truth(m); });
-      wait_ = from_seconds(wait);
+      wait_ = from_seconds(o.ground_truth_wait);
       if (wait_ > Duration(0)) {
         wait_timer_ = create_timer(std::max<Duration>(wait_ / 10, std::chrono::milliseconds(10)),
                                    [this] { release_waiting(0); });
@@ -332,7 +212,7 @@ class DetectorNode : public Node {
                       rgb ? "encoding " + msg.rgb().encoding() : rgb.error().message);
         return;
       }
-      found = detect_panorama(*detector_, *rgb, tiling_);
+      found = detect_panorama(*detector_, *rgb, tiling_->get());
     }
     if (!found) {
       logger().error("panorama {}: {} detector failed: {}", msg.capture_id(), options_.backend,
@@ -356,7 +236,7 @@ class DetectorNode : public Node {
   static constexpr std::size_t kMaxWaiting = 4;
 
   DetectorOptions options_;
-  PanoramaTiling tiling_;
+  std::optional<BoundOptions<PanoramaTiling>> tiling_;
   std::unique_ptr<perception::Detector> detector_;
   std::unique_ptr<GroundTruthBuffer> ground_truth_;
   std::map<std::string, int> object_ids_;

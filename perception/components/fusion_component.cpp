@@ -19,6 +19,10 @@
 // its detections is projected with the panorama's depth (cylinder distance) into the map frame
 // and fused. The panorama's pose must be in map_frame. Until a grid arrives on angle_grid/flat
 // the uncertainty map covers what the label map holds, grown by uncertainty.margin.
+//
+// Parameters: map_frame, output_directory and fusion.* (the label map) are fixed when the node
+// starts; projection.*, objects.*, uncertainty.* and max_pending may be set at run time and
+// apply from the next message.
 
 #include <cstdint>
 #include <filesystem>
@@ -31,18 +35,19 @@
 
 #include <fmt/format.h>
 
+#include <vantage/base/options.hpp>
 #include <vantage/component.hpp>
-#include <vantage/convert/detection.hpp>
 #include <vantage/convert/geometry.hpp>
 #include <vantage/convert/occupancy_grid.hpp>
-#include <vantage/convert/panorama.hpp>
+#include <vantage/mapping/convert/panorama.hpp>
+#include <vantage/option_binding.hpp>
+#include <vantage/perception/convert/detection.hpp>
 #include <vantage/perception/label_map.hpp>
 #include <vantage/perception/label_uncertainty.hpp>
 #include <vantage/perception/objects.hpp>
 #include <vantage/perception/panorama_detection.hpp>
 #include <vantage/perception/projection.hpp>
 
-#include "declare.hpp"
 #include <nav_msgs/msg/occupancy_grid.hpp>
 #include <vantage_msgs/msg/fused_objects.hpp>
 #include <vantage_msgs/msg/panorama.hpp>
@@ -52,93 +57,71 @@
 namespace vantage::perception {
 namespace {
 
-using detail::declare_double;
-using detail::declare_int;
-using detail::declare_plain;
+// What the fusion fixes when it starts: frames, files and the label map.
+struct Options {
+  std::string map_frame = "map";
+  std::string output_directory;
+  FusionOptions fusion;
 
-FusionOptions declare_fusion(Node& n) {
-  FusionOptions o;
-  const std::string p = "fusion.";
-  o.voxel_size = declare_double(n, p + "voxel_size", o.voxel_size, 0.005, 1.0, "Voxel edge, m");
-  o.new_label_max_labelled =
-      declare_double(n, p + "new_label_max_labelled", o.new_label_max_labelled, 0.0, 1.0,
-                     "Labelled fraction of a proposal below which it gets a new label (seed: 5%)");
-  o.initial_confidence = declare_double(n, p + "initial_confidence", o.initial_confidence, 0.0, 1.0,
-                                        "Confidence of a newly given label");
-  o.confidence_increment = declare_double(n, p + "confidence_increment", o.confidence_increment,
-                                          0.0, 1.0, "Gain of a voxel's absorbing label");
-  o.confidence_decrement = declare_double(n, p + "confidence_decrement", o.confidence_decrement,
-                                          0.0, 1.0, "Loss of the other labels in those voxels");
-  o.deletion_threshold = declare_double(n, p + "deletion_threshold", o.deletion_threshold, 0.0, 1.0,
-                                        "A voxel's label below this confidence is deleted");
-  o.max_confidence =
-      declare_double(n, p + "max_confidence", o.max_confidence, 0.0, 1.0, "Confidence ceiling");
-  o.min_proposal_voxels = declare_int(n, p + "min_proposal_voxels", o.min_proposal_voxels, 1,
-                                      1000000, "Proposals with fewer voxels are ignored");
-  o.observed_min_z = declare_double(n, p + "observed_min_z", o.observed_min_z, -10.0, 10.0,
-                                    "Lowest depth point (m) that marks its column seen");
-  o.observed_max_z = declare_double(n, p + "observed_max_z", o.observed_max_z, -10.0, 10.0,
-                                    "Highest depth point (m) that marks its column seen");
-  return o;
-}
+  FusionResult<void> validate() const {
+    if (map_frame.empty()) return fail(FusionError::kInvalidOptions, "map_frame must not be empty");
+    return {};
+  }
 
-ProjectionOptions declare_projection(Node& n) {
-  ProjectionOptions o;
-  const std::string p = "projection.";
-  o.min_depth = declare_double(n, p + "min_depth", o.min_depth, 0.0, 100.0,
-                               "Metres; nearer depth values are ignored");
-  o.max_depth = declare_double(n, p + "max_depth", o.max_depth, 0.0, 100.0,
-                               "Metres; farther depth values are ignored");
-  o.pixel_stride = declare_int(n, p + "pixel_stride", o.pixel_stride, 1, 64,
-                               "Every n-th pixel of a detection is projected");
-  o.box_depth_band = declare_double(n, p + "box_depth_band", o.box_depth_band, 0.001, 10.0,
-                                    "Metres around a box's median depth that belong to it");
-  o.min_height = declare_double(n, p + "min_height", o.min_height, -10.0, 10.0,
-                                "Metres above the floor; lower proposal points are dropped");
-  o.observe_stride = declare_int(n, p + "observe_stride", o.observe_stride, 1, 64,
-                                 "Pixel stride of the depth points that mark space as seen");
-  return o;
-}
+  static const options::Schema<Options>& schema() {
+    static const options::Schema<Options> s = [] {
+      options::Schema<Options> o;
+      o.add("map_frame", &Options::map_frame, "Frame of the panoramas' poses and of the outputs")
+          .add("output_directory", &Options::output_directory,
+               "Folder of objects.json (\"\" = no file)")
+          .nest("fusion", &Options::fusion, FusionOptions::schema());
+      return o;
+    }();
+    return s;
+  }
+};
 
-ObjectOptions declare_objects(Node& n) {
-  ObjectOptions o;
-  const std::string p = "objects.";
-  o.min_voxels =
-      declare_int(n, p + "min_voxels", o.min_voxels, 1, 100000000, "Smaller objects are omitted");
-  o.min_views = declare_int(n, p + "min_views", o.min_views, 1, 100000,
-                            "Objects seen in fewer panoramas are omitted");
-  o.min_confidence = declare_double(n, p + "min_confidence", o.min_confidence, 0.0, 1.0,
-                                    "Objects of lower mean confidence are omitted");
-  o.merge_distance = declare_double(n, p + "merge_distance", o.merge_distance, 0.0, 2.0,
-                                    "Metres between voxels of one class that join one object");
-  return o;
-}
+// What the fusion reads at every panorama (settable at run time).
+struct LiveOptions {
+  ProjectionOptions projection;
+  ObjectOptions objects;
+  double uncertainty_resolution = 0.05;  ///< metres
+  double uncertainty_margin = 1.0;       ///< metres
+  int max_pending = 4;
+
+  static const options::Schema<LiveOptions>& schema() {
+    static const options::Schema<LiveOptions> s = [] {
+      options::Schema<LiveOptions> o;
+      o.nest("projection", &LiveOptions::projection, ProjectionOptions::schema())
+          .nest("objects", &LiveOptions::objects, ObjectOptions::schema())
+          .add("uncertainty.resolution", &LiveOptions::uncertainty_resolution, {0.005, 10.0}, "m",
+               "Cell size of the uncertainty map before a grid arrives")
+          .add("uncertainty.margin", &LiveOptions::uncertainty_margin, {0.0, 100.0}, "m",
+               "Margin around the label map of that uncertainty map")
+          .add("max_pending", &LiveOptions::max_pending, {1, 100}, "",
+               "Panoramas (and detection messages) kept while waiting for their match");
+      return o;
+    }();
+    return s;
+  }
+};
 
 }  // namespace
 
 class FusionNode : public Node {
  public:
   explicit FusionNode(const NodeOptions& options) : Node("fusion", options) {
+    const auto bound = vantage::bind(*this, "", Options::schema());
+    live_ = vantage::bind<LiveOptions>(
+        *this, "", LiveOptions::schema(), LiveOptions{}, [this](const LiveOptions&) {
+          logger().info("options changed: used from the next message");
+        });
+    if (!bound || !live_) return;
+    const Options o = bound->get();
+    map_frame_ = o.map_frame;
+    output_directory_ = o.output_directory;
     std::vector<std::string> errors;
-    map_frame_ = declare_plain<std::string>(*this, "map_frame", "map",
-                                            "Frame of the panoramas' poses and of the outputs");
-    output_directory_ = declare_plain<std::string>(*this, "output_directory", "",
-                                                   "Folder of objects.json (\"\" = no file)");
-    const FusionOptions fusion = declare_fusion(*this);
-    projection_ = declare_projection(*this);
-    objects_ = declare_objects(*this);
-    resolution_ = declare_double(*this, "uncertainty.resolution", 0.05, 0.005, 10.0,
-                                 "Cell size (m) of the uncertainty map before a grid arrives");
-    margin_ = declare_double(*this, "uncertainty.margin", 1.0, 0.0, 100.0,
-                             "Metres around the label map of that uncertainty map");
-    max_pending_ = static_cast<std::size_t>(
-        declare_int(*this, "max_pending", 4, 1, 100,
-                    "Panoramas (and detection messages) kept while waiting for their match"));
-
-    if (map_frame_.empty()) errors.push_back("map_frame must not be empty");
-    if (auto ok = projection_.validate(); !ok) errors.push_back(ok.error().message);
-    if (auto ok = objects_.validate(); !ok) errors.push_back(ok.error().message);
-    auto map = LabelMap::create(fusion);
+    auto map = LabelMap::create(o.fusion);
     if (!map) errors.push_back(map.error().message);
     if (!output_directory_.empty()) {
       std::error_code ec;
@@ -180,7 +163,8 @@ class FusionNode : public Node {
   void remember(std::map<std::int64_t, std::shared_ptr<const M>>& pending, std::int64_t stamp,
                 std::shared_ptr<const M> message, const char* what) {
     pending[stamp] = std::move(message);
-    while (pending.size() > max_pending_) {
+    const auto max_pending = static_cast<std::size_t>(live_->get().max_pending);
+    while (pending.size() > max_pending) {
       logger().warn("dropping the {} of {} s: no match arrived", what,
                     Time(pending.begin()->first).to_string());
       pending.erase(pending.begin());
@@ -234,9 +218,10 @@ class FusionNode : public Node {
       return;
     }
     const std::vector<Detection> detections = convert::from_message(detections_msg);
-    auto results =
-        integrate_view(*map_, static_cast<std::int64_t>(capture), detections, panorama->depth,
-                       cylindrical_unprojector(panorama->projection), panorama->pose, projection_);
+    const LiveOptions live = live_->get();
+    auto results = integrate_view(*map_, static_cast<std::int64_t>(capture), detections,
+                                  panorama->depth, cylindrical_unprojector(panorama->projection),
+                                  panorama->pose, live.projection);
     if (!results) {
       logger().error("panorama {}: fusion failed: {}", capture, results.error().message);
       return;
@@ -247,7 +232,7 @@ class FusionNode : public Node {
       if (r.rule == FusionRule::kAbsorbed) ++absorbed;
       if (r.rule == FusionRule::kRejected) ++rejected;
     }
-    const std::vector<FusedObject> objects = extract_objects(*map_, objects_);
+    const std::vector<FusedObject> objects = extract_objects(*map_, live.objects);
     const Time stamp = now();
     objects_publisher_->publish(convert::to_detection3d_message(objects, stamp, map_frame_));
     fused_publisher_->publish(convert::to_fused_objects_message(objects, stamp, map_frame_));
@@ -264,8 +249,11 @@ class FusionNode : public Node {
   }
 
   void publish_uncertainty() {
+    const LiveOptions live = live_->get();
     const grid::GridGeometry geometry =
-        grid_geometry_ ? *grid_geometry_ : label_map_bounds(*map_, resolution_, margin_);
+        grid_geometry_
+            ? *grid_geometry_
+            : label_map_bounds(*map_, live.uncertainty_resolution, live.uncertainty_margin);
     if (geometry.width <= 0 || geometry.height <= 0) return;
     const grid::OccupancyGrid percent = uncertainty_to_grid(label_uncertainty_map(*map_, geometry));
     uncertainty_publisher_->publish(convert::to_message(percent, now(), map_frame_));
@@ -273,11 +261,7 @@ class FusionNode : public Node {
 
   std::string map_frame_;
   std::string output_directory_;
-  ProjectionOptions projection_;
-  ObjectOptions objects_;
-  double resolution_ = 0.05;
-  double margin_ = 1.0;
-  std::size_t max_pending_ = 4;
+  std::optional<BoundOptions<LiveOptions>> live_;
   std::optional<LabelMap> map_;
   std::optional<grid::GridGeometry> grid_geometry_;
   std::map<std::int64_t, std::shared_ptr<const vantage_msgs::msg::Panorama>> panoramas_;
