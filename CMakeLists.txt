@@ -93,6 +93,21 @@ function(vantage_component_library target)
   file(WRITE ${ARG_OUTPUT_DIRECTORY}/${target}.components "${classes}\n")
 endfunction()
 
+# vantage_planner_plugin_library(<target> SOURCES ... PLANNERS ... [LIBS ...])
+# A library of goal-selector plugins (registered with VANTAGE_REGISTER_GOAL_SELECTORS, see
+# planner/include/vantage/planner/planners.hpp) and its index <libdir>/<target>.planners listing
+# PLANNERS, from which the exploration manager opens the library of the planner it is told to
+# use. No framework: such a library links the planner and its own module only.
+function(vantage_planner_plugin_library target)
+  cmake_parse_arguments(ARG "" "" "SOURCES;PLANNERS;LIBS" ${ARGN})
+  add_library(${target} SHARED ${ARG_SOURCES})
+  target_link_libraries(${target} PRIVATE vantage::planner ${ARG_LIBS})
+  set_target_properties(${target} PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${CMAKE_LIBRARY_OUTPUT_DIRECTORY})
+  vantage_warnings(${target})
+  string(REPLACE ";" "\n" planners "${ARG_PLANNERS}")
+  file(WRITE ${CMAKE_LIBRARY_OUTPUT_DIRECTORY}/${target}.planners "${planners}\n")
+endfunction()
+
 # Layers, bottom up (see DESIGN.md): base and grid primitives, the pure libraries, then the
 # framework (messages, runtime) and the components that bind libraries to topics, then the CLI.
 add_subdirectory(components/base)

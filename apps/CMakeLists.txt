@@ -24,9 +24,9 @@ if(TARGET vantage_sim)
   add_dependencies(vantage vantage_hw_components)
 endif()
 # vantage explore: the simulated mission, when every module is built.
-if(TARGET vantage_sim AND TARGET vantage_convert_perception AND TARGET vantage_planner_components)
+if(TARGET vantage_sim AND TARGET vantage_perception_convert AND TARGET vantage_planner_components)
   target_sources(vantage PRIVATE vantage/explore_command.cpp vantage/mission_report.cpp)
-  target_link_libraries(vantage PRIVATE vantage::convert vantage::convert_perception
+  target_link_libraries(vantage PRIVATE vantage::convert vantage::perception_convert
     vantage::fusion vantage::grid opencv_imgproc opencv_imgcodecs)
   target_compile_definitions(vantage PRIVATE VANTAGE_WITH_EXPLORE)
   add_dependencies(vantage vantage_mapping_components vantage_planner_components

@@ -1,4 +1,5 @@
-# The framework runtime (components/base is added first by the top level: every layer uses it).
+# The framework runtime (components/base and components/grid, the primitives every layer uses,
+# are added first by the top level).
 add_subdirectory(serialization)
 add_subdirectory(runtime)
 add_subdirectory(convert)

@@ -8,7 +8,7 @@
 #include <fmt/format.h>
 
 #include <vantage/container.hpp>
-#include <vantage/convert/detection.hpp>
+#include <vantage/perception/convert/detection.hpp>
 #include <vantage/convert/geometry.hpp>
 #include <vantage/convert/occupancy_grid.hpp>
 #include <vantage/logging.hpp>

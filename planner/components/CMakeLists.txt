@@ -1,5 +1,7 @@
 # The planner's components: vantage::planner::NavigatorNode (goals in, /cmd_vel and /plan out)
-# and vantage::planner::ExplorationManagerNode (capture, choose, navigate, capture ...).
+# and vantage::planner::ExplorationManagerNode (capture, choose, navigate, capture ...). The
+# manager makes its planner from the goal-selector plugins: the planner library's own, and those
+# of any library whose .planners index lists the chosen name (vantage_planner_plugin_library).
 vantage_component_library(vantage_planner_components
   SOURCES
     navigator_component.cpp
@@ -11,12 +13,6 @@ vantage_component_library(vantage_planner_components
     vantage::planner
     vantage::angle_grid
     vantage::convert
-    vantage::convert_mapping
+    vantage::mapping_convert
     vantage::tf
 )
-# The perception module's label planners, when it is built (configured after this folder, hence
-# the generator expressions).
-target_link_libraries(vantage_planner_components PRIVATE
-  $<TARGET_NAME_IF_EXISTS:vantage_perception_planning>)
-target_compile_definitions(vantage_planner_components PRIVATE
-  $<$<TARGET_EXISTS:vantage_perception_planning>:VANTAGE_WITH_LABEL_PLANNERS>)

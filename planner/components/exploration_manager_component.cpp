@@ -10,8 +10,9 @@
 // only when the navigator has reported its goal finished, which it does once the robot stands
 // still, and the navigator publishes no cmd_vel while it has no goal.
 // Choose: settle_time after the panorama (for the mapper to fold it in), the goal selector
-// named by `planner` (csqmi, frontier, nbv_lines, or any added to
-// GoalSelectorRegistry) runs on the angle grid rebuilt from angle_grid_full_topic +
+// named by `planner` (csqmi, frontier, nbv_lines, or a plugin another module's library
+// registers: the library that lists the name in its .planners index is opened when no loaded
+// one provides it) runs on the angle grid rebuilt from angle_grid_full_topic +
 // angle_grid_topic (vantage_msgs/AngleGrid, AngleGridFollower) and its flattening; without an
 // angle-grid stream (angle_grid_topic "") the flat map of map_topic is used, which serves every
 // selector but csqmi. label_uncertainty_topic (nav_msgs/OccupancyGrid, percent) goes to the
@@ -27,8 +28,13 @@
 // (std_msgs/Empty). The mission state is
 // published, latched, on status_topic (vantage_msgs/ExplorationStatus) at every change and once
 // a second, the stop reason in the last one.
+// Parameters: the manager's own (below), those every planner shares (goal_separation,
+// blacklist_radius, robot_radius) and the chosen planner's own under "<planner>." (e.g.
+// csqmi.beams), declared from the planner's schema. The planner's and the shared ones can be
+// set at run time: the selector is rebuilt with them before the next decision.
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <deque>
 #include <limits>
@@ -39,20 +45,19 @@
 
 #include <fmt/format.h>
 
+#include <vantage/base/options.hpp>
 #include <vantage/component.hpp>
-#include <vantage/convert/angle_grid.hpp>
+#include <vantage/mapping/convert/angle_grid.hpp>
 #include <vantage/convert/geometry.hpp>
 #include <vantage/convert/occupancy_grid.hpp>
 #include <vantage/mapping/angle_grid_follower.hpp>
-#ifdef VANTAGE_WITH_LABEL_PLANNERS
-#include <vantage/perception/label_planners.hpp>
-#endif
 #include <vantage/planner/exploration_manager.hpp>
+#include <vantage/option_binding.hpp>
 #include <vantage/planner/planners.hpp>
+#include <vantage/plugin_index.hpp>
 #include <vantage/tf/transform_buffer.hpp>
 #include <vantage/tf/transform_listener.hpp>
 
-#include "parameter_helpers.hpp"
 #include "robot_pose.hpp"
 #include <geometry_msgs/msg/pose_stamped.hpp>
 #include <nav_msgs/msg/occupancy_grid.hpp>
@@ -77,6 +82,145 @@ double budget_or_inf(double v) {
   return v > 0.0 ? v : std::numeric_limits<double>::infinity();
 }
 
+/// The manager's own parameters.
+struct ManagerOptions {
+  std::string planner = "csqmi";
+  components::RobotFrames frames;
+  bool autostart = true;
+  double start_delay = 1.0;
+  double tick_rate = 5.0;
+  double settle_time = 1.0;
+  double capture_speed = 0.25;
+  double capture_timeout = 120.0;
+  double capture_retry = 2.0;
+  int capture_max_attempts = 3;
+  double navigation_timeout = 0.0;
+  int max_published_candidates = 200;
+  double budget_time = 0.0;
+  double budget_distance = 0.0;
+  int budget_panoramas = 0;
+  ExplorationOptions mission;
+  std::string capture_service = "panorama_capture/capture";
+  std::string capture_status_topic = "panorama/status";
+  std::string navigate_service = "navigator/navigate_to";
+  std::string cancel_service = "navigator/cancel";
+  std::string navigation_status_topic = "navigator/status";
+  std::string angle_grid_topic = "angle_grid";
+  std::string angle_grid_full_topic = "angle_grid/full";
+  std::string map_topic = "angle_grid/flat";
+  std::string label_uncertainty_topic = "label_uncertainty";
+  std::string decisions_topic = "exploration/decisions";
+  std::string status_topic = "exploration/status";
+
+  static const options::Schema<ManagerOptions>& schema() {
+    static const options::Schema<ManagerOptions> s = [] {
+      using M = ManagerOptions;
+      options::Schema<M> o;
+      o.add("planner", &M::planner,
+            "Goal selector: csqmi, frontier, nbv_lines or one another module's library "
+            "registers (nbv_labels, nbv_combined)")
+          .nest("", &M::frames, components::RobotFrames::schema())
+          .add("autostart", &M::autostart,
+               "Start the mission once the robot pose and the capture service are there (else "
+               "it waits for a message on ~/start)")
+          .add("start_delay", &M::start_delay, {0.0, 3600.0}, "s",
+               "Time after the node starts before the mission may start")
+          .add("tick_rate", &M::tick_rate, {0.1, 100.0}, "Hz",
+               "Rate at which budgets, time-outs and waits are checked")
+          .add("settle_time", &M::settle_time, {0.0, 60.0}, "s",
+               "Time after a panorama before planning (the mapper folds it into the grid)")
+          .add("capture.angular_speed", &M::capture_speed, {0.0, 3.0}, "rad/s",
+               "Speed of the panorama turn (0 = the capture node's default)")
+          .add("capture.timeout", &M::capture_timeout, {1.0, 3600.0}, "s",
+               "Time a capture may take before it counts as failed")
+          .add("capture.retry_delay", &M::capture_retry, {0.0, 600.0}, "s",
+               "Time before a refused or failed capture is asked again")
+          .add("capture.max_attempts", &M::capture_max_attempts, {1, 100}, "",
+               "Attempts per panorama before the mission stops")
+          .add("navigation_timeout", &M::navigation_timeout, {0.0, 1e6}, "s",
+               "Time a goal may take before it is abandoned and blacklisted (0 = the navigator "
+               "decides alone)")
+          .add("max_published_candidates", &M::max_published_candidates, {0, 100000}, "",
+               "Candidates per decision message (the best ones; all are logged in count)")
+          .add("budget.time", &M::budget_time, {0.0, 1e9}, "s", "Mission time budget (0 = none)")
+          .add("budget.distance", &M::budget_distance, {0.0, 1e9}, "m",
+               "Mission distance budget (0 = none)")
+          .add("budget.panoramas", &M::budget_panoramas, {0, 1000000}, "",
+               "Panorama budget (0 = none)")
+          .nest("", &M::mission, ExplorationOptions::schema())
+          .add("capture_service", &M::capture_service,
+               "Panorama capture service (vantage_msgs/srv/CapturePanorama)")
+          .add("capture_status_topic", &M::capture_status_topic,
+               "Capture progress (vantage_msgs/PanoramaStatus, latched)")
+          .add("navigate_service", &M::navigate_service, "Navigator goal service")
+          .add("cancel_service", &M::cancel_service, "Navigator cancel service")
+          .add("navigation_status_topic", &M::navigation_status_topic,
+               "Navigator status (vantage_msgs/NavigationStatus, latched)")
+          .add("angle_grid_topic", &M::angle_grid_topic,
+               "Incremental angle-grid updates (vantage_msgs/AngleGrid); \"\" = plan on "
+               "map_topic only")
+          .add("angle_grid_full_topic", &M::angle_grid_full_topic,
+               "Full angle-grid snapshots (vantage_msgs/AngleGrid, latched)")
+          .add("map_topic", &M::map_topic,
+               "Flat occupancy grid used when there is no angle-grid stream "
+               "(nav_msgs/OccupancyGrid)")
+          .add("label_uncertainty_topic", &M::label_uncertainty_topic,
+               "Label uncertainty in percent (nav_msgs/OccupancyGrid) for label planners; \"\" "
+               "= none")
+          .add("decisions_topic", &M::decisions_topic,
+               "Every planning decision (vantage_msgs/ExplorationDecision)")
+          .add("status_topic", &M::status_topic,
+               "Mission state and stop reason (vantage_msgs/ExplorationStatus, latched)");
+      return o;
+    }();
+    return s;
+  }
+};
+
+/// What every planner shares: the exclusion radii and the robot's clearance.
+struct SharedPlannerOptions {
+  ExclusionOptions exclusion;
+  double robot_radius = 0.2;
+
+  static const options::Schema<SharedPlannerOptions>& schema() {
+    static const options::Schema<SharedPlannerOptions> s = [] {
+      options::Schema<SharedPlannerOptions> o;
+      o.nest("", &SharedPlannerOptions::exclusion, ExclusionOptions::schema())
+          .add("robot_radius", &SharedPlannerOptions::robot_radius, {0.0, 5.0}, "m",
+               "Clearance of goals from non-free cells");
+      return o;
+    }();
+    return s;
+  }
+  PlannerCommon common() const { return {exclusion, robot_radius}; }
+};
+
+/// The plugin registered as `name`, opening the library whose .planners index lists it when
+/// no library loaded so far provides it.
+PlannerResult<GoalSelectorPlugin> find_planner(const std::string& name) {
+  if (auto p = GoalSelectorRegistry::instance().find(name)) return p;
+  const PluginIndex index("planners");
+  if (auto opened = index.open_provider(name); !opened) {
+    if (opened.error().code == PluginError::kLibraryLoad) {
+      return fail(PlannerError::kUnknownPlanner, "planner '{}': {}", name, opened.error().message);
+    }
+    std::vector<std::string> known = GoalSelectorRegistry::instance().names();
+    for (const auto& [n, lib] : index.entries()) {
+      if (std::find(known.begin(), known.end(), n) == known.end()) known.push_back(n);
+    }
+    return fail(PlannerError::kUnknownPlanner, "unknown planner '{}' (known: {})", name,
+                fmt::join(known, ", "));
+  }
+  auto p = GoalSelectorRegistry::instance().find(name);
+  if (!p) {
+    return fail(PlannerError::kUnknownPlanner,
+                "planner '{}': its library is listed but does not register it "
+                "(VANTAGE_REGISTER_GOAL_SELECTORS)",
+                name);
+  }
+  return p;
+}
+
 }  // namespace
 
 class ExplorationManagerNode : public Node {
@@ -97,7 +241,9 @@ class ExplorationManagerNode : public Node {
     kNone,            ///< finished
   };
 
-  bool declare_options();
+  bool bind_options();
+  /// The selector made from the current planner options, or the reason it cannot be.
+  PlannerResult<std::unique_ptr<GoalSelector>> make_selector();
   void tick();
   void handle(const ManagerAction& action);
   void request_capture();
@@ -115,20 +261,16 @@ class ExplorationManagerNode : public Node {
   std::optional<Pose2> robot_pose();
 
   // Options.
-  components::RobotFrames frames_;
-  std::string planner_name_;
+  ManagerOptions options_;
+  components::RobotFrames& frames_ = options_.frames;
+  std::string& planner_name_ = options_.planner;
   double tick_period_ = 0.2;
-  double start_delay_ = 1.0;
-  bool autostart_ = true;
-  bool start_requested_ = false;
-  double settle_time_ = 1.0;
-  double capture_speed_ = 0.25;
-  double capture_timeout_ = 120.0;
-  double capture_retry_ = 2.0;
-  int capture_attempts_max_ = 3;
-  double navigation_timeout_ = 0.0;
-  int max_published_candidates_ = 200;
   double status_period_ = 1.0;
+  bool start_requested_ = false;
+  std::optional<GoalSelectorPlugin> plugin_;
+  std::optional<BoundOptions<SharedPlannerOptions>> shared_;
+  std::shared_ptr<OptionBinding> planner_options_;
+  std::atomic<bool> rebuild_selector_{false};
 
   std::optional<ExplorationManager> manager_;
   std::optional<mapping::AngleGridFollower> follower_;
@@ -167,85 +309,35 @@ class ExplorationManagerNode : public Node {
   std::shared_ptr<Timer> timer_;
 };
 
-namespace {
-
-// The object-discovery planners (nbv_labels, nbv_combined) live in the perception module; when
-// it is built they are offered under their names like the planner's own.
-void register_module_planners() {
-#ifdef VANTAGE_WITH_LABEL_PLANNERS
-  static const bool registered = [] {
-    auto ok = perception::register_label_planners();
-    if (!ok) throw std::logic_error("label planners: " + ok.error().message);
-    return true;
-  }();
-  (void)registered;
-#endif
-}
-
-}  // namespace
 
 ExplorationManagerNode::ExplorationManagerNode(const NodeOptions& options)
     : Node("exploration_manager", options) {
-  using components::declare_string;
-  register_module_planners();
-  if (!declare_options()) return;
-  const std::string capture_service =
-      declare_string(*this, "capture_service", "panorama_capture/capture",
-                     "Panorama capture service (vantage_msgs/srv/CapturePanorama)");
-  const std::string capture_status =
-      declare_string(*this, "capture_status_topic", "panorama/status",
-                     "Capture progress (vantage_msgs/PanoramaStatus, latched)");
-  const std::string navigate_service =
-      declare_string(*this, "navigate_service", "navigator/navigate_to", "Navigator goal service");
-  const std::string cancel_service =
-      declare_string(*this, "cancel_service", "navigator/cancel", "Navigator cancel service");
-  const std::string navigation_status =
-      declare_string(*this, "navigation_status_topic", "navigator/status",
-                     "Navigator status (vantage_msgs/NavigationStatus, latched)");
-  const std::string grid_topic = declare_string(
-      *this, "angle_grid_topic", "angle_grid",
-      "Incremental angle-grid updates (vantage_msgs/AngleGrid); \"\" = plan on map_topic only");
-  const std::string full_topic =
-      declare_string(*this, "angle_grid_full_topic", "angle_grid/full",
-                     "Full angle-grid snapshots (vantage_msgs/AngleGrid, latched)");
-  const std::string map_topic = declare_string(
-      *this, "map_topic", "angle_grid/flat",
-      "Flat occupancy grid used when there is no angle-grid stream (nav_msgs/OccupancyGrid)");
-  const std::string label_topic = declare_string(
-      *this, "label_uncertainty_topic", "label_uncertainty",
-      "Label uncertainty in percent (nav_msgs/OccupancyGrid) for label planners; \"\" = none");
-  const std::string decisions_topic =
-      declare_string(*this, "decisions_topic", "exploration/decisions",
-                     "Every planning decision (vantage_msgs/ExplorationDecision)");
-  const std::string status_topic =
-      declare_string(*this, "status_topic", "exploration/status",
-                     "Mission state and stop reason (vantage_msgs/ExplorationStatus, latched)");
-  if (!configuration_errors().empty()) return;
-  if (manager_->selector().needs_angle_grid() && grid_topic.empty()) {
+  if (!bind_options()) return;
+  if (manager_->selector().needs_angle_grid() && options_.angle_grid_topic.empty()) {
     report_configuration_error(fmt::format(
         "planner '{}' needs the angle grid: angle_grid_topic must not be empty", planner_name_));
     return;
   }
-  use_angle_grid_ = !grid_topic.empty();
+  use_angle_grid_ = !options_.angle_grid_topic.empty();
 
   buffer_ = std::make_unique<tf::TransformBuffer>();
   listener_ = std::make_unique<tf::TransformListener>(*this, *buffer_);
   decision_pub_ = create_publisher<vantage_msgs::msg::ExplorationDecision>(
-      decisions_topic, QoS{}.reliable().keep_last(100));
+      options_.decisions_topic, QoS{}.reliable().keep_last(100));
   status_pub_ =
-      create_publisher<vantage_msgs::msg::ExplorationStatus>(status_topic, QoS::latched());
+      create_publisher<vantage_msgs::msg::ExplorationStatus>(options_.status_topic, QoS::latched());
   if (use_angle_grid_) {
     follower_.emplace(std::move(*mapping::AngleGridFollower::create()));
     // As the mapper offers them: updates with a history for late joiners, snapshots latched.
     grid_sub_ = create_subscription<vantage_msgs::msg::AngleGrid>(
-        grid_topic, QoS{}.reliable().transient_local().keep_last(1000),
+        options_.angle_grid_topic, QoS{}.reliable().transient_local().keep_last(1000),
         [this](const vantage_msgs::msg::AngleGrid& m) { on_angle_grid(m); });
     full_sub_ = create_subscription<vantage_msgs::msg::AngleGrid>(
-        full_topic, QoS::latched(),
+        options_.angle_grid_full_topic, QoS::latched(),
         [this](const vantage_msgs::msg::AngleGrid& m) { on_angle_grid(m); });
   }
   flat_sub_ = create_subscription<nav_msgs::msg::OccupancyGrid>(
-      map_topic, QoS::latched(), [this](const nav_msgs::msg::OccupancyGrid& m) {
+      options_.map_topic, QoS::latched(), [this](const nav_msgs::msg::OccupancyGrid& m) {
         auto map = convert::from_message(m);
         if (!map) {
           logger().warn("map on {} ignored: {}", flat_sub_->topic(), map.error().message);
@@ -253,9 +345,9 @@ ExplorationManagerNode::ExplorationManagerNode(const NodeOptions& options)
         }
         flat_map_ = std::move(*map);
       });
-  if (!label_topic.empty()) {
+  if (!options_.label_uncertainty_topic.empty()) {
     label_sub_ = create_subscription<nav_msgs::msg::OccupancyGrid>(
-        label_topic, QoS::latched(), [this](const nav_msgs::msg::OccupancyGrid& m) {
+        options_.label_uncertainty_topic, QoS::latched(), [this](const nav_msgs::msg::OccupancyGrid& m) {
           auto labels = convert::from_message(m);
           if (!labels) {
             logger().warn("label uncertainty ignored: {}", labels.error().message);
@@ -265,10 +357,10 @@ ExplorationManagerNode::ExplorationManagerNode(const NodeOptions& options)
         });
   }
   capture_status_sub_ = create_subscription<PanoramaStatus>(
-      capture_status, QoS{}.reliable().transient_local().keep_last(10),
+      options_.capture_status_topic, QoS{}.reliable().transient_local().keep_last(10),
       [this](const PanoramaStatus& m) { on_capture_status(m); });
   nav_status_sub_ = create_subscription<vantage_msgs::msg::NavigationStatus>(
-      navigation_status, QoS{}.reliable().transient_local().keep_last(10),
+      options_.navigation_status_topic, QoS{}.reliable().transient_local().keep_last(10),
       [this](const vantage_msgs::msg::NavigationStatus& m) { on_navigation_status(m); });
   start_sub_ = create_subscription<std_msgs::msg::Empty>(
       "~/start", QoS::default_qos(), [this](const std_msgs::msg::Empty&) {
@@ -279,151 +371,54 @@ ExplorationManagerNode::ExplorationManagerNode(const NodeOptions& options)
       });
   stop_sub_ = create_subscription<std_msgs::msg::Empty>(
       "~/stop", QoS::default_qos(), [this](const std_msgs::msg::Empty&) { on_stop_request(); });
-  capture_client_ = create_client<vantage_msgs::srv::CapturePanorama>(capture_service);
-  navigate_client_ = create_client<vantage_msgs::srv::NavigateTo>(navigate_service);
-  cancel_client_ = create_client<vantage_msgs::srv::CancelNavigation>(cancel_service);
+  capture_client_ = create_client<vantage_msgs::srv::CapturePanorama>(options_.capture_service);
+  navigate_client_ = create_client<vantage_msgs::srv::NavigateTo>(options_.navigate_service);
+  cancel_client_ = create_client<vantage_msgs::srv::CancelNavigation>(options_.cancel_service);
   timer_ = create_timer(from_seconds(tick_period_), [this] { tick(); });
   publish_status();
   logger().info("exploration with planner '{}' (known: {}); maps from {}", planner_name_,
-                fmt::join(GoalSelectorRegistry::instance().factory().names(), ", "),
+                fmt::join(GoalSelectorRegistry::instance().names(), ", "),
                 use_angle_grid_ ? fmt::format("{} + {}", full_sub_->topic(), grid_sub_->topic())
                                 : flat_sub_->topic());
 }
 
-bool ExplorationManagerNode::declare_options() {
-  using components::declare_bool;
-  using components::declare_double;
-  using components::declare_int;
-  using components::declare_string;
-  planner_name_ = declare_string(*this, "planner", "csqmi",
-                                 "Goal selector: csqmi, frontier, nbv_lines or one registered "
-                                 "by another module (nbv_labels, nbv_combined)");
-  frames_.map = declare_string(*this, "map_frame", "map", "Frame of the maps and goals");
-  frames_.odom = declare_string(*this, "odom_frame", "odom",
-                                "Odometry frame between map and base (\"\" = none)");
-  frames_.base = declare_string(*this, "base_frame", "base_link", "Frame of the robot");
-  frames_.timeout = declare_double(*this, "pose_timeout", 1.0, 0.01, 60.0,
-                                   "Seconds after which a transform is too old to use");
-  autostart_ = declare_bool(*this, "autostart", true,
-                            "Start the mission once the robot pose and the capture service are "
-                            "there (else it waits for a message on ~/start)");
-  start_delay_ = declare_double(*this, "start_delay", 1.0, 0.0, 3600.0,
-                                "Seconds after the node starts before the mission may start");
-  tick_period_ = 1.0 / declare_double(*this, "tick_rate", 5.0, 0.1, 100.0,
-                                      "Hz at which budgets, time-outs and waits are checked");
-  settle_time_ = declare_double(*this, "settle_time", 1.0, 0.0, 60.0,
-                                "Seconds after a panorama before planning (the mapper folds it "
-                                "into the grid)");
-  capture_speed_ = declare_double(*this, "capture.angular_speed", 0.25, 0.0, 3.0,
-                                  "rad/s of the panorama turn (0 = the capture node's default)");
-  capture_timeout_ = declare_double(*this, "capture.timeout", 120.0, 1.0, 3600.0,
-                                    "Seconds a capture may take before it counts as failed");
-  capture_retry_ = declare_double(*this, "capture.retry_delay", 2.0, 0.0, 600.0,
-                                  "Seconds before a refused or failed capture is asked again");
-  capture_attempts_max_ = declare_int(*this, "capture.max_attempts", 3, 1, 100,
-                                      "Attempts per panorama before the mission stops");
-  navigation_timeout_ = declare_double(*this, "navigation_timeout", 0.0, 0.0, 1e6,
-                                       "Seconds a goal may take before it is abandoned and "
-                                       "blacklisted (0 = the navigator decides alone)");
-  max_published_candidates_ =
-      declare_int(*this, "max_published_candidates", 200, 0, 100000,
-                  "Candidates per decision message (the best ones; all are logged in count)");
+bool ExplorationManagerNode::bind_options() {
+  auto own = bind(*this, "", ManagerOptions::schema());
+  auto shared = bind(*this, "", SharedPlannerOptions::schema(), SharedPlannerOptions{},
+                     [this](const SharedPlannerOptions&) { rebuild_selector_ = true; });
+  if (!own || !shared) return false;
+  options_ = own->get();
+  shared_ = std::move(shared);
+  tick_period_ = 1.0 / options_.tick_rate;
 
-  ExplorationOptions mission;
-  mission.budget.time = budget_or_inf(declare_double(*this, "budget.time", 0.0, 0.0, 1e9,
-                                                     "Mission time budget, seconds (0 = none)"));
-  mission.budget.distance = budget_or_inf(declare_double(
-      *this, "budget.distance", 0.0, 0.0, 1e9, "Mission distance budget, metres (0 = none)"));
-  const int panoramas =
-      declare_int(*this, "budget.panoramas", 0, 0, 1000000, "Panorama budget (0 = none)");
-  mission.budget.panoramas = panoramas > 0 ? panoramas : std::numeric_limits<int>::max();
-  mission.max_consecutive_failures =
-      declare_int(*this, "max_consecutive_failures", mission.max_consecutive_failures, 1, 1000,
-                  "Navigation failures in a row that end the mission");
-  mission.progress_distance = declare_double(
-      *this, "failure_progress_distance", mission.progress_distance, 0.0, 1000.0,
-      "Metres a failed navigation must have driven for the count of failures in a row to "
-      "start afresh (the goal was lost to new map knowledge, not to a stuck robot)");
+  auto plugin = find_planner(options_.planner);
+  if (!plugin) {
+    report_configuration_error(plugin.error().message);
+    return false;
+  }
+  plugin_ = std::move(*plugin);
+  planner_options_ =
+      OptionBinding::bind(*this, options_.planner, plugin_->default_options(),
+                          [this](const options::OptionSet&) { rebuild_selector_ = true; });
+  if (!planner_options_) return false;
+  // A composition may carry the options of several planners and choose one by `planner`.
+  const PluginIndex index("planners");
+  std::vector<std::string> others = GoalSelectorRegistry::instance().names();
+  for (const auto& [name, library] : index.entries()) others.push_back(name);
+  for (const std::string& other : others) {
+    if (other == options_.planner) continue;
+    for (const auto& o : parameters().take_overrides(other + ".")) {
+      logger().debug("{}: {} is for planner '{}', not the chosen '{}'", o.source, o.name, other,
+                     options_.planner);
+    }
+  }
 
-  GoalSelectorOptions o;
-  const double goal_separation = declare_double(*this, "goal_separation", 0.5, 0.0, 100.0,
-                                                "Metres a goal keeps from another robot's goal");
-  const double blacklist_radius = declare_double(*this, "blacklist_radius", 0.5, 0.0, 100.0,
-                                                 "Metres a goal keeps from unreachable goals");
-  const double clearance = declare_double(*this, "robot_radius", 0.2, 0.0, 5.0,
-                                          "Clearance of goals from non-free cells, metres");
-  const ExclusionOptions exclusion{goal_separation, blacklist_radius};
-
-  CsqmiSelectorOptions& c = o.csqmi;
-  c.exclusion = exclusion;
-  c.skeleton.clearance = clearance;
-  c.csqmi.beams = declare_int(*this, "csqmi.beams", c.csqmi.beams, 1, 100000,
-                              "Beams of a simulated panorama over 360 degrees");
-  c.csqmi.min_range = declare_double(*this, "csqmi.min_range", c.csqmi.min_range, 0.0, 100.0,
-                                     "Metres; nearer hits read as no return (depth camera)");
-  c.csqmi.max_range = declare_double(*this, "csqmi.max_range", c.csqmi.max_range, 0.05, 100.0,
-                                     "Metres of a simulated beam");
-  c.csqmi.sigma = declare_double(*this, "csqmi.sigma", c.csqmi.sigma, 1e-4, 10.0,
-                                 "Range noise std of the sensor model, metres");
-  c.csqmi.independence_threshold =
-      declare_double(*this, "csqmi.independence_threshold", c.csqmi.independence_threshold, 0.0,
-                     1.0, "Beams overlapping an accepted beam more than this are skipped");
-  c.min_information = declare_double(*this, "csqmi.min_information", c.min_information, 0.0, 1e9,
-                                     "Bits; a goal below this ends the mission");
-  c.travel_weight = declare_double(*this, "csqmi.travel_weight", c.travel_weight, 0.0, 100.0,
-                                   "1/m; score = information * exp(-travel_weight * travel)");
-  c.candidate_spacing =
-      declare_double(*this, "csqmi.candidate_spacing", c.candidate_spacing, 0.0, 100.0,
-                     "Metres along a skeleton segment between first-pass evaluations (0 = all)");
-  c.skeleton.free_threshold = declare_int(*this, "csqmi.free_threshold", c.skeleton.free_threshold,
-                                          0, 100, "Map values 0..this are free (percent)");
-  c.skeleton.min_branch_length =
-      declare_double(*this, "csqmi.min_branch_length", c.skeleton.min_branch_length, 0.0, 100.0,
-                     "Metres; shorter skeleton spurs are pruned");
-  c.partition.cut_radius = declare_double(*this, "csqmi.cut_radius", c.partition.cut_radius, 0.0,
-                                          100.0, "Metres of skeleton cut at each capture point");
-
-  FrontierOptions& f = o.frontier;
-  f.exclusion = exclusion;
-  f.free_threshold = declare_int(*this, "frontier.free_threshold", f.free_threshold, 0, 100,
-                                 "Map values 0..this are free (percent)");
-  f.occupied_threshold = declare_int(*this, "frontier.occupied_threshold", f.occupied_threshold, 0,
-                                     100, "Map values this..100 are occupied (percent)");
-  f.obstacle_inflation =
-      declare_double(*this, "frontier.obstacle_inflation", f.obstacle_inflation, 0.0, 10.0,
-                     "Metres the frontier search keeps from occupied cells");
-  f.min_frontier_length =
-      declare_double(*this, "frontier.min_frontier_length", f.min_frontier_length, 0.0, 1000.0,
-                     "Metres; shorter frontiers are dropped");
-
-  SampledViewOptions& s = o.nbv_lines.sampling;
-  AssumedLinesOptions& l = o.nbv_lines.lines;
-  s.exclusion = exclusion;
-  s.clearance = clearance;
-  s.samples = declare_int(*this, "nbv_lines.samples", s.samples, 1, 1000000,
-                          "Candidate viewpoints per planning step");
-  s.seed = static_cast<std::uint64_t>(declare_int(*this, "nbv_lines.seed", 1, 0,
-                                                  std::numeric_limits<std::int64_t>::max(),
-                                                  "Seed of the candidate sampler"));
-  s.headings =
-      declare_int(*this, "nbv_lines.headings", s.headings, 1, 360, "Headings tried per candidate");
-  s.c1 =
-      declare_double(*this, "nbv_lines.c1", s.c1, 0.0, 100.0, "1/m weight of the distance in S(p)");
-  s.c2 =
-      declare_double(*this, "nbv_lines.c2", s.c2, 0.0, 100.0, "1/rad weight of the turn in S(p)");
-  s.min_gain = declare_double(*this, "nbv_lines.min_gain", s.min_gain, 0.0, 1e6,
-                              "Metres of visible gap below which a view is not worth taking");
-  l.sensor_range = declare_double(*this, "nbv_lines.sensor_range", l.sensor_range, 0.1, 100.0,
-                                  "Metres a view sees");
-  l.min_gap = declare_double(*this, "nbv_lines.min_gap", l.min_gap, 0.0, 100.0,
-                             "Metres; shorter assumed lines are not gaps");
-  l.min_line_length = declare_double(*this, "nbv_lines.min_line_length", l.min_line_length, 0.01,
-                                     100.0, "Metres; shorter Hough lines are dropped");
-  l.hough_votes = declare_int(*this, "nbv_lines.hough_votes", l.hough_votes, 1, 100000,
-                              "Accumulator threshold of the Hough transform");
-  if (!configuration_errors().empty()) return false;
-
-  auto selector = GoalSelectorRegistry::instance().factory().make(planner_name_, o);
+  ExplorationOptions mission = options_.mission;
+  mission.budget.time = budget_or_inf(options_.budget_time);
+  mission.budget.distance = budget_or_inf(options_.budget_distance);
+  mission.budget.panoramas = options_.budget_panoramas > 0 ? options_.budget_panoramas
+                                                           : std::numeric_limits<int>::max();
+  auto selector = make_selector();
   if (!selector) {
     report_configuration_error(selector.error().message);
     return false;
@@ -435,6 +430,10 @@ bool ExplorationManagerNode::declare_options() {
   }
   manager_.emplace(std::move(*manager));
   return true;
+}
+
+PlannerResult<std::unique_ptr<GoalSelector>> ExplorationManagerNode::make_selector() {
+  return plugin_->make(planner_options_->values(), shared_->get().common());
 }
 
 std::optional<Pose2> ExplorationManagerNode::robot_pose() {
@@ -455,14 +454,14 @@ void ExplorationManagerNode::tick() {
   }
   const std::optional<Pose2> pose = robot_pose();
   if (wait_ == Wait::kStart) {
-    if ((autostart_ || start_requested_) && to_seconds(t - *first_tick_) >= start_delay_ && pose) {
+    if ((options_.autostart || start_requested_) && to_seconds(t - *first_tick_) >= options_.start_delay && pose) {
       if (capture_client_->service_is_ready()) {
         waiting_for_.clear();
         handle(manager_->start(t, *pose));
         return;
       }
       waiting_for_ = fmt::format("the capture service {}", capture_client_->name());
-    } else if (!autostart_ && !start_requested_) {
+    } else if (!options_.autostart && !start_requested_) {
       waiting_for_ = fmt::format("a message on {} (autostart is off)", start_sub_->topic());
     }
     if (to_seconds(t - last_status_) >= status_period_) publish_status();
@@ -474,7 +473,7 @@ void ExplorationManagerNode::tick() {
     case Wait::kCaptureDone:
       if (t >= deadline_) {
         capture_problem(
-            fmt::format("capture {} took more than {} s", capture_id_, capture_timeout_));
+            fmt::format("capture {} took more than {} s", capture_id_, options_.capture_timeout));
       }
       break;
     case Wait::kCaptureRetry:
@@ -489,7 +488,7 @@ void ExplorationManagerNode::tick() {
     case Wait::kNavigationDone:
       if (!deadline_.is_zero() && t >= deadline_) {
         cancel_navigation();
-        navigation_done(false, fmt::format("not reached within {} s", navigation_timeout_));
+        navigation_done(false, fmt::format("not reached within {} s", options_.navigation_timeout));
       }
       break;
     default:
@@ -509,7 +508,7 @@ void ExplorationManagerNode::handle(const ManagerAction& action) {
       break;
     case ActionKind::kPlan:
       wait_ = Wait::kSettle;
-      plan_at_ = now() + from_seconds(settle_time_);
+      plan_at_ = now() + from_seconds(options_.settle_time);
       break;
     case ActionKind::kNavigate:
       send_goal(action);
@@ -528,7 +527,7 @@ void ExplorationManagerNode::request_capture() {
   wait_ = Wait::kCaptureReply;
   vantage_msgs::srv::CapturePanorama::Request request;
   request.capture_id(capture_id_);
-  request.angular_speed(capture_speed_);
+  request.angular_speed(options_.capture_speed);
   const std::uint64_t id = capture_id_;
   const bool sent = capture_client_->async_send_request(
       request, [this, id](std::shared_ptr<const vantage_msgs::srv::CapturePanorama::Response> r) {
@@ -538,7 +537,7 @@ void ExplorationManagerNode::request_capture() {
           return;
         }
         wait_ = Wait::kCaptureDone;
-        deadline_ = now() + from_seconds(capture_timeout_);
+        deadline_ = now() + from_seconds(options_.capture_timeout);
         logger().info("capturing panorama {} (attempt {})", id, capture_attempts_);
       });
   if (!sent) {
@@ -547,14 +546,14 @@ void ExplorationManagerNode::request_capture() {
 }
 
 void ExplorationManagerNode::capture_problem(const std::string& why) {
-  if (capture_attempts_ >= capture_attempts_max_) {
+  if (capture_attempts_ >= options_.capture_max_attempts) {
     logger().error("{}; giving up after {} attempts", why, capture_attempts_);
     handle(manager_->capture_failed(now(), why));
     return;
   }
-  logger().warn("{}; asking again in {} s", why, capture_retry_);
+  logger().warn("{}; asking again in {} s", why, options_.capture_retry);
   wait_ = Wait::kCaptureRetry;
-  retry_at_ = now() + from_seconds(capture_retry_);
+  retry_at_ = now() + from_seconds(options_.capture_retry);
 }
 
 void ExplorationManagerNode::on_capture_status(const PanoramaStatus& msg) {
@@ -593,6 +592,14 @@ void ExplorationManagerNode::on_angle_grid(const vantage_msgs::msg::AngleGrid& m
 
 void ExplorationManagerNode::plan() {
   const Time t = now();
+  if (rebuild_selector_.exchange(false)) {
+    if (auto selector = make_selector()) {
+      manager_->replace_selector(std::move(*selector));
+      logger().info("planner '{}' rebuilt with its new parameters", planner_name_);
+    } else {
+      logger().error("planner '{}' keeps its options: {}", planner_name_, selector.error().message);
+    }
+  }
   const std::optional<Pose2> pose = robot_pose();
   std::optional<mapping::DenseAngleGrid> snapshot;
   std::optional<grid::OccupancyGrid> flat;
@@ -638,7 +645,7 @@ void ExplorationManagerNode::send_goal(const ManagerAction& action) {
         }
         goal_id_ = r->goal_id();
         wait_ = Wait::kNavigationDone;
-        deadline_ = navigation_timeout_ > 0.0 ? now() + from_seconds(navigation_timeout_) : Time();
+        deadline_ = options_.navigation_timeout > 0.0 ? now() + from_seconds(options_.navigation_timeout) : Time();
         // A status that overtook the reply.
         for (const auto& s : early_statuses_) {
           if (s.goal_id() == goal_id_) on_navigation_status(s);
@@ -706,7 +713,7 @@ void ExplorationManagerNode::publish_new_records() {
     m.planner(d.planner);
     m.step(static_cast<std::uint32_t>(r.index));
     const std::size_t n =
-        std::min(d.candidates.size(), static_cast<std::size_t>(max_published_candidates_));
+        std::min(d.candidates.size(), static_cast<std::size_t>(options_.max_published_candidates));
     for (std::size_t k = 0; k < n; ++k) {
       const Candidate& c = d.candidates[k];
       vantage_msgs::msg::GoalCandidate gc;

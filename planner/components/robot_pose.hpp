@@ -8,6 +8,7 @@
 
 #include <fmt/format.h>
 
+#include <vantage/base/options.hpp>
 #include <vantage/base/pose2.hpp>
 #include <vantage/base/time.hpp>
 #include <vantage/tf/transform_buffer.hpp>
@@ -19,6 +20,21 @@ struct RobotFrames {
   std::string odom = "odom";  ///< "" = look map <- base directly up
   std::string base = "base_link";
   double timeout = 1.0;  ///< seconds; older transforms do not give a pose
+
+  /// map_frame, odom_frame, base_frame, pose_timeout.
+  static const options::Schema<RobotFrames>& schema() {
+    static const options::Schema<RobotFrames> s = [] {
+      options::Schema<RobotFrames> o;
+      o.add("map_frame", &RobotFrames::map, "Frame of the maps, goals and plans")
+          .add("odom_frame", &RobotFrames::odom,
+               "Odometry frame between map and base (\"\" = none)")
+          .add("base_frame", &RobotFrames::base, "Frame of the robot")
+          .add("pose_timeout", &RobotFrames::timeout, {0.01, 60.0}, "s",
+               "Age after which a transform is too old to use");
+      return o;
+    }();
+    return s;
+  }
 };
 
 inline std::expected<Pose2, std::string> lookup_robot_pose(const tf::TransformBuffer& buffer,

@@ -1,8 +1,10 @@
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numbers>
 #include <unordered_map>
 
+#include <vantage/base/options.hpp>
 #include <vantage/grid/line_iterator.hpp>
 #include <vantage/planner/csqmi.hpp>
 
@@ -17,38 +19,40 @@ constexpr double kQuantaPerSigma = 16.0;
 
 }  // namespace
 
+const options::Schema<CsqmiOptions>& CsqmiOptions::schema() {
+  static const options::Schema<CsqmiOptions> s = [] {
+    constexpr double inf = std::numeric_limits<double>::infinity();
+    options::Schema<CsqmiOptions> o;
+    o.add("beams", &CsqmiOptions::beams, {1, 100000}, "", "Beams of a simulated panorama over 360 degrees")
+        .add("min_range", &CsqmiOptions::min_range, {0.0, 100.0}, "m",
+             "Nearer hits read as no return (depth camera)")
+        .add("max_range", &CsqmiOptions::max_range, {0.05, 100.0}, "m", "Range of a simulated beam")
+        .add("sigma", &CsqmiOptions::sigma, {1e-4, 10.0}, "m", "Range noise std of the sensor model")
+        .add("window_sigmas", &CsqmiOptions::window_sigmas, {1.0, 50.0}, "sqrt(2) sigma",
+             "Half-width of the Gaussian window of the double sums")
+        .add("independent_beams_only", &CsqmiOptions::independent_beams_only,
+             "Sum only over an approximately independent subset of the beams")
+        .add("independence_threshold", &CsqmiOptions::independence_threshold,
+             {.min = 0.0, .max = 1.0, .min_exclusive = true}, "",
+             "Beams overlapping an accepted beam more than this are skipped")
+        .add("beam_cutoff", &CsqmiOptions::beam_cutoff, {.min = 0.0, .max = 1e-3, .max_exclusive = true},
+             "", "Probability and weight below which a beam ends (0 = walk the whole range)")
+        .add("free_log_odds", &CsqmiOptions::free_log_odds,
+             {.min = -inf, .max = 0.0, .max_exclusive = true}, "log-odds",
+             "Bins at or below this read as certainly free")
+        .add("occupied_log_odds", &CsqmiOptions::occupied_log_odds,
+             {.min = 0.0, .max = inf, .min_exclusive = true}, "log-odds",
+             "Bins at or above this read as certainly occupied");
+    return o;
+  }();
+  return s;
+}
+
 PlannerResult<void> CsqmiOptions::validate() const {
-  if (beams < 1 || beams > 100000) {
-    return fail(PlannerError::kInvalidOptions, "csqmi.beams must be in [1, 100000], got {}", beams);
-  }
-  if (!(max_range > 0.0) || !std::isfinite(max_range)) {
-    return fail(PlannerError::kInvalidOptions, "csqmi.max_range must be positive, got {}",
-                max_range);
-  }
-  if (!(min_range >= 0.0) || !(min_range < max_range)) {
+  if (auto e = schema().check_fields(*this)) return fail(PlannerError::kInvalidOptions, "csqmi.{}", *e);
+  if (!(min_range < max_range)) {
     return fail(PlannerError::kInvalidOptions,
                 "csqmi.min_range must be in [0, max_range = {}), got {}", max_range, min_range);
-  }
-  if (!(sigma > 0.0) || !std::isfinite(sigma)) {
-    return fail(PlannerError::kInvalidOptions, "csqmi.sigma must be positive, got {}", sigma);
-  }
-  if (!(window_sigmas >= 1.0 && window_sigmas <= 50.0)) {
-    return fail(PlannerError::kInvalidOptions, "csqmi.window_sigmas must be in [1, 50], got {}",
-                window_sigmas);
-  }
-  if (!(independence_threshold > 0.0 && independence_threshold <= 1.0)) {
-    return fail(PlannerError::kInvalidOptions,
-                "csqmi.independence_threshold must be in (0, 1], got {}", independence_threshold);
-  }
-  if (!(beam_cutoff >= 0.0 && beam_cutoff < 1e-3)) {
-    return fail(PlannerError::kInvalidOptions, "csqmi.beam_cutoff must be in [0, 1e-3), got {}",
-                beam_cutoff);
-  }
-  if (std::isnan(free_log_odds) || std::isnan(occupied_log_odds) ||
-      !(free_log_odds < 0.0 && occupied_log_odds > 0.0)) {
-    return fail(PlannerError::kInvalidOptions,
-                "csqmi.free_log_odds must be < 0 and csqmi.occupied_log_odds > 0, got {} and {}",
-                free_log_odds, occupied_log_odds);
   }
   if (max_range / (sigma / kQuantaPerSigma) > 2e9) {
     return fail(PlannerError::kInvalidOptions,

@@ -2,29 +2,41 @@
 #include <cmath>
 #include <limits>
 
+#include <vantage/base/options.hpp>
 #include <vantage/planner/csqmi_selector.hpp>
 #include <vantage/planner/grid_search.hpp>
 
 namespace vantage::planner {
 
+const options::Schema<CsqmiSelectorOptions>& CsqmiSelectorOptions::schema() {
+  static const options::Schema<CsqmiSelectorOptions> s = [] {
+    options::Schema<CsqmiSelectorOptions> o;
+    o.add("candidate_spacing", &CsqmiSelectorOptions::candidate_spacing, {0.0, 10.0}, "m",
+          "Distance along a skeleton segment between first-pass evaluations (0 = all)")
+        .add("min_information", &CsqmiSelectorOptions::min_information, {0.0, 1e9}, "bits",
+             "A goal below this ends the mission")
+        .add("travel_weight", &CsqmiSelectorOptions::travel_weight, {0.0, 100.0}, "1/m",
+             "score = information * exp(-travel_weight * travel)")
+        .nest("", &CsqmiSelectorOptions::csqmi, CsqmiOptions::schema())
+        .nest("", &CsqmiSelectorOptions::skeleton, SkeletonOptions::schema())
+        .without("clearance")  // the robot's radius, shared by every planner (PlannerCommon)
+        .nest("", &CsqmiSelectorOptions::partition, PartitionOptions::schema())
+        .check_with([](const CsqmiSelectorOptions& v) -> std::optional<std::string> {
+          auto r = v.validate();
+          if (r) return std::nullopt;
+          return r.error().message;
+        });
+    return o;
+  }();
+  return s;
+}
+
 PlannerResult<void> CsqmiSelectorOptions::validate() const {
+  if (auto e = schema().check_fields(*this)) return fail(PlannerError::kInvalidOptions, "csqmi.{}", *e);
   if (auto ok = csqmi.validate(); !ok) return ok;
   if (auto ok = skeleton.validate(); !ok) return ok;
   if (auto ok = partition.validate(); !ok) return ok;
-  if (auto ok = exclusion.validate(); !ok) return ok;
-  if (!(candidate_spacing >= 0.0 && candidate_spacing <= 10.0)) {
-    return fail(PlannerError::kInvalidOptions,
-                "csqmi.candidate_spacing must be in [0, 10] m, got {}", candidate_spacing);
-  }
-  if (!(min_information >= 0.0) || !std::isfinite(min_information)) {
-    return fail(PlannerError::kInvalidOptions, "csqmi.min_information must be >= 0, got {}",
-                min_information);
-  }
-  if (!(travel_weight >= 0.0 && travel_weight <= 100.0)) {
-    return fail(PlannerError::kInvalidOptions, "csqmi.travel_weight must be in [0, 100], got {}",
-                travel_weight);
-  }
-  return {};
+  return exclusion.validate();
 }
 
 std::vector<SegmentMaximum> segment_maxima(const SkeletonPartition& partition, CsqmiField& field,

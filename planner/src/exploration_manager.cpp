@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <vantage/base/options.hpp>
 #include <vantage/planner/exploration_manager.hpp>
 
 #include "check.hpp"
@@ -70,20 +71,28 @@ std::string_view to_string(ActionKind kind) {
   return "unknown";
 }
 
+const options::Schema<ExplorationOptions>& ExplorationOptions::schema() {
+  static const options::Schema<ExplorationOptions> s = [] {
+    options::Schema<ExplorationOptions> o;
+    o.add("max_consecutive_failures", &ExplorationOptions::max_consecutive_failures, {1, 1000}, "",
+          "Navigation failures in a row that end the mission")
+        .add("failure_progress_distance", &ExplorationOptions::progress_distance, {0.0, 1000.0},
+             "m",
+             "Distance a failed navigation must have driven for the count of failures in a row "
+             "to start afresh (the goal was lost to new map knowledge, not to a stuck robot)");
+    return o;
+  }();
+  return s;
+}
+
 PlannerResult<void> ExplorationOptions::validate() const {
+  if (auto e = schema().check_fields(*this)) {
+    return fail(PlannerError::kInvalidOptions, "exploration.{}", *e);
+  }
   if (!(budget.time > 0.0) || !(budget.distance > 0.0) || budget.panoramas < 1) {
     return fail(PlannerError::kInvalidOptions,
                 "mission budgets must be positive (time {} s, distance {} m, panoramas {})",
                 budget.time, budget.distance, budget.panoramas);
-  }
-  if (!(progress_distance >= 0.0)) {
-    return fail(PlannerError::kInvalidOptions, "exploration.progress_distance must be >= 0, got {}",
-                progress_distance);
-  }
-  if (max_consecutive_failures < 1) {
-    return fail(PlannerError::kInvalidOptions,
-                "exploration.max_consecutive_failures must be >= 1, got {}",
-                max_consecutive_failures);
   }
   return {};
 }

@@ -4,6 +4,7 @@
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include <vantage/base/options.hpp>
 #include <vantage/planner/frontier.hpp>
 #include <vantage/planner/grid_search.hpp>
 
@@ -11,19 +12,28 @@
 
 namespace vantage::planner {
 
+const options::Schema<FrontierOptions>& FrontierOptions::schema() {
+  static const options::Schema<FrontierOptions> s = [] {
+    options::Schema<FrontierOptions> o;
+    o.add("free_threshold", &FrontierOptions::free_threshold, {0, 100}, "%",
+          "Map values 0..this are free")
+        .add("occupied_threshold", &FrontierOptions::occupied_threshold, {0, 100}, "%",
+             "Map values this..100 are occupied")
+        .add("obstacle_inflation", &FrontierOptions::obstacle_inflation, {0.0, 10.0}, "m",
+             "Distance the frontier search keeps from occupied cells")
+        .add("min_frontier_length", &FrontierOptions::min_frontier_length, {0.0, 1000.0}, "m",
+             "Shorter frontiers are dropped");
+    return o;
+  }();
+  return s;
+}
+
 PlannerResult<void> FrontierOptions::validate() const {
-  if (free_threshold < 0 || occupied_threshold > 100 || free_threshold >= occupied_threshold) {
+  if (auto e = schema().check_fields(*this)) return fail(PlannerError::kInvalidOptions, "frontier.{}", *e);
+  if (free_threshold >= occupied_threshold) {
     return fail(PlannerError::kInvalidOptions,
                 "frontier: need 0 <= free_threshold < occupied_threshold <= 100, got {} and {}",
                 free_threshold, occupied_threshold);
-  }
-  if (!(obstacle_inflation >= 0.0 && obstacle_inflation <= 10.0)) {
-    return fail(PlannerError::kInvalidOptions,
-                "frontier.obstacle_inflation must be in [0, 10] m, got {}", obstacle_inflation);
-  }
-  if (!(min_frontier_length >= 0.0 && min_frontier_length <= 1000.0)) {
-    return fail(PlannerError::kInvalidOptions,
-                "frontier.min_frontier_length must be in [0, 1000] m, got {}", min_frontier_length);
   }
   return exclusion.validate();
 }

@@ -3,6 +3,7 @@
 
 #include <fmt/format.h>
 
+#include <vantage/base/options.hpp>
 #include <vantage/planner/goal_selector.hpp>
 
 namespace vantage::planner {
@@ -39,15 +40,20 @@ std::string_view to_string(SelectionOutcome outcome) {
   return "unknown";
 }
 
+const options::Schema<ExclusionOptions>& ExclusionOptions::schema() {
+  static const options::Schema<ExclusionOptions> s = [] {
+    options::Schema<ExclusionOptions> o;
+    o.add("goal_separation", &ExclusionOptions::goal_separation, {0.0, 100.0}, "m",
+          "Distance a goal keeps from another robot's goal")
+        .add("blacklist_radius", &ExclusionOptions::blacklist_radius, {0.0, 100.0}, "m",
+             "Distance a goal keeps from unreachable goals");
+    return o;
+  }();
+  return s;
+}
+
 PlannerResult<void> ExclusionOptions::validate() const {
-  if (!(goal_separation >= 0.0 && goal_separation <= 100.0)) {
-    return fail(PlannerError::kInvalidOptions, "goal_separation must be in [0, 100] m, got {}",
-                goal_separation);
-  }
-  if (!(blacklist_radius >= 0.0 && blacklist_radius <= 100.0)) {
-    return fail(PlannerError::kInvalidOptions, "blacklist_radius must be in [0, 100] m, got {}",
-                blacklist_radius);
-  }
+  if (auto e = schema().check_fields(*this)) return fail(PlannerError::kInvalidOptions, "{}", *e);
   return {};
 }
 

@@ -1,11 +1,13 @@
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numbers>
 #include <random>
 
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include <vantage/base/options.hpp>
 #include <vantage/grid/line_iterator.hpp>
 #include <vantage/planner/grid_search.hpp>
 #include <vantage/planner/nbv_lines.hpp>
@@ -18,51 +20,74 @@ double nbv_score(double gain, double distance, double turn, double c1, double c2
   return gain * std::exp(-c1 * distance) * std::exp(-c2 * std::abs(turn));
 }
 
+const options::Schema<SampledViewOptions>& SampledViewOptions::schema() {
+  static const options::Schema<SampledViewOptions> s = [] {
+    options::Schema<SampledViewOptions> o;
+    o.add("free_threshold", &SampledViewOptions::free_threshold, {0, 100}, "%",
+          "Map values 0..this are free")
+        .add("occupied_threshold", &SampledViewOptions::occupied_threshold, {0, 100}, "%",
+             "Map values this..100 are occupied")
+        .add("clearance", &SampledViewOptions::clearance, {0.0, 10.0}, "m",
+             "Candidates keep this far from non-free cells")
+        .add("samples", &SampledViewOptions::samples, {1, 1000000}, "",
+             "Candidate viewpoints per planning step")
+        .add("seed", &SampledViewOptions::seed, {0, std::numeric_limits<std::int64_t>::max()}, "",
+             "Seed of the candidate sampler")
+        .add("headings", &SampledViewOptions::headings, {1, 360}, "", "Headings tried per candidate")
+        .add("c1", &SampledViewOptions::c1, {0.0, 100.0}, "1/m", "Weight of the distance in S(p)")
+        .add("c2", &SampledViewOptions::c2, {0.0, 100.0}, "1/rad", "Weight of the turn in S(p)")
+        .add("min_gain", &SampledViewOptions::min_gain, {0.0, 1e6}, "gain units",
+             "A view below this gain is not worth taking");
+    return o;
+  }();
+  return s;
+}
+
 PlannerResult<void> SampledViewOptions::validate() const {
-  if (free_threshold < 0 || occupied_threshold > 100 || free_threshold >= occupied_threshold) {
+  if (auto e = schema().check_fields(*this)) return fail(PlannerError::kInvalidOptions, "nbv.{}", *e);
+  if (free_threshold >= occupied_threshold) {
     return fail(PlannerError::kInvalidOptions,
                 "nbv: need 0 <= free_threshold < occupied_threshold <= 100, got {} and {}",
                 free_threshold, occupied_threshold);
   }
-  if (!(clearance >= 0.0 && clearance <= 10.0)) {
-    return fail(PlannerError::kInvalidOptions, "nbv.clearance must be in [0, 10] m, got {}",
-                clearance);
-  }
-  if (samples < 1 || samples > 1000000) {
-    return fail(PlannerError::kInvalidOptions, "nbv.samples must be in [1, 1e6], got {}", samples);
-  }
-  if (headings < 1 || headings > 360) {
-    return fail(PlannerError::kInvalidOptions, "nbv.headings must be in [1, 360], got {}",
-                headings);
-  }
-  if (!(c1 >= 0.0 && c1 <= 100.0) || !(c2 >= 0.0 && c2 <= 100.0)) {
-    return fail(PlannerError::kInvalidOptions,
-                "nbv.c1 and nbv.c2 must be in [0, 100], got {} and {}", c1, c2);
-  }
-  if (!(min_gain >= 0.0) || !std::isfinite(min_gain)) {
-    return fail(PlannerError::kInvalidOptions, "nbv.min_gain must be >= 0, got {}", min_gain);
-  }
   return exclusion.validate();
 }
 
+const options::Schema<AssumedLinesOptions>& AssumedLinesOptions::schema() {
+  static const options::Schema<AssumedLinesOptions> s = [] {
+    options::Schema<AssumedLinesOptions> o;
+    o.add("free_threshold", &AssumedLinesOptions::free_threshold, {0, 100}, "%",
+          "Map values 0..this are free")
+        .add("occupied_threshold", &AssumedLinesOptions::occupied_threshold, {0, 100}, "%",
+             "Map values this..100 are occupied")
+        .add("hough_votes", &AssumedLinesOptions::hough_votes, {1, 100000}, "",
+             "Accumulator threshold of the Hough transform")
+        .add("min_line_length", &AssumedLinesOptions::min_line_length, {0.01, 100.0}, "m",
+             "Shorter Hough lines are dropped")
+        .add("max_line_gap", &AssumedLinesOptions::max_line_gap, {0.0, 100.0}, "m",
+             "Missing cells bridged inside one line")
+        .add("min_gap", &AssumedLinesOptions::min_gap, {0.0, 100.0}, "m",
+             "Shorter assumed lines are not gaps")
+        .add("only_open_gaps", &AssumedLinesOptions::only_open_gaps,
+             "Count only gaps that open onto unknown space")
+        .add("sensor_range", &AssumedLinesOptions::sensor_range, {0.1, 100.0}, "m",
+             "Distance a view sees")
+        .add("fov", &AssumedLinesOptions::fov,
+             {.min = 0.0, .max = 2.0 * std::numbers::pi + 1e-9, .min_exclusive = true}, "rad",
+             "Field of view of a view (2 pi = a panorama)");
+    return o;
+  }();
+  return s;
+}
+
 PlannerResult<void> AssumedLinesOptions::validate() const {
-  if (free_threshold < 0 || occupied_threshold > 100 || free_threshold >= occupied_threshold) {
+  if (auto e = schema().check_fields(*this)) {
+    return fail(PlannerError::kInvalidOptions, "nbv_lines.{}", *e);
+  }
+  if (free_threshold >= occupied_threshold) {
     return fail(PlannerError::kInvalidOptions,
                 "nbv_lines: need 0 <= free_threshold < occupied_threshold <= 100, got {} and {}",
                 free_threshold, occupied_threshold);
-  }
-  if (hough_votes < 1) {
-    return fail(PlannerError::kInvalidOptions, "nbv_lines.hough_votes must be >= 1, got {}",
-                hough_votes);
-  }
-  if (!(min_line_length > 0.0) || !(max_line_gap >= 0.0) || !(min_gap >= 0.0)) {
-    return fail(PlannerError::kInvalidOptions,
-                "nbv_lines: min_line_length > 0, max_line_gap >= 0 and min_gap >= 0 required");
-  }
-  if (!(sensor_range > 0.0) || !(fov > 0.0 && fov <= 2.0 * std::numbers::pi + 1e-9)) {
-    return fail(PlannerError::kInvalidOptions,
-                "nbv_lines: sensor_range must be > 0 and fov in (0, 2 pi], got {} and {}",
-                sensor_range, fov);
   }
   return {};
 }

@@ -1,18 +1,26 @@
 #include <cmath>
 #include <limits>
 
+#include <vantage/base/options.hpp>
 #include <vantage/planner/partition.hpp>
 
 namespace vantage::planner {
 
+const options::Schema<PartitionOptions>& PartitionOptions::schema() {
+  static const options::Schema<PartitionOptions> s = [] {
+    options::Schema<PartitionOptions> o;
+    o.add("cut_radius", &PartitionOptions::cut_radius, {0.0, 10.0}, "m",
+          "Skeleton cut at each capture point")
+        .add("max_snap_distance", &PartitionOptions::max_snap_distance, {0.0, 100.0}, "m",
+             "Captures farther from the skeleton do not cut it");
+    return o;
+  }();
+  return s;
+}
+
 PlannerResult<void> PartitionOptions::validate() const {
-  if (!(cut_radius >= 0.0 && cut_radius <= 10.0)) {
-    return fail(PlannerError::kInvalidOptions, "partition.cut_radius must be in [0, 10] m, got {}",
-                cut_radius);
-  }
-  if (!(max_snap_distance >= 0.0 && max_snap_distance <= 100.0)) {
-    return fail(PlannerError::kInvalidOptions,
-                "partition.max_snap_distance must be in [0, 100] m, got {}", max_snap_distance);
+  if (auto e = schema().check_fields(*this)) {
+    return fail(PlannerError::kInvalidOptions, "partition.{}", *e);
   }
   return {};
 }

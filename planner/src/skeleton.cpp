@@ -7,6 +7,7 @@
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include <vantage/base/options.hpp>
 #include <vantage/planner/skeleton.hpp>
 
 #include "check.hpp"
@@ -111,22 +112,25 @@ void reduce_staircases(std::span<std::uint8_t> mask, int width, int height) {
 
 }  // namespace
 
+const options::Schema<SkeletonOptions>& SkeletonOptions::schema() {
+  static const options::Schema<SkeletonOptions> s = [] {
+    options::Schema<SkeletonOptions> o;
+    o.add("free_threshold", &SkeletonOptions::free_threshold, {0, 100}, "%",
+          "Map values 0..this are free")
+        .add("clearance", &SkeletonOptions::clearance, {0.0, 10.0}, "m",
+             "Free cells nearer than this to non-free cells are dropped")
+        .add("min_branch_length", &SkeletonOptions::min_branch_length, {0.0, 100.0}, "m",
+             "Shorter skeleton spurs are pruned")
+        .add("max_attach_distance", &SkeletonOptions::max_attach_distance, {0.0, 100.0}, "m",
+             "Distance the robot may be from the cleared free region");
+    return o;
+  }();
+  return s;
+}
+
 PlannerResult<void> SkeletonOptions::validate() const {
-  if (free_threshold < 0 || free_threshold > 100) {
-    return fail(PlannerError::kInvalidOptions,
-                "skeleton.free_threshold must be in [0, 100], got {}", free_threshold);
-  }
-  if (!(clearance >= 0.0 && clearance <= 10.0)) {
-    return fail(PlannerError::kInvalidOptions, "skeleton.clearance must be in [0, 10] m, got {}",
-                clearance);
-  }
-  if (!(min_branch_length >= 0.0 && min_branch_length <= 100.0)) {
-    return fail(PlannerError::kInvalidOptions,
-                "skeleton.min_branch_length must be in [0, 100] m, got {}", min_branch_length);
-  }
-  if (!(max_attach_distance >= 0.0 && max_attach_distance <= 100.0)) {
-    return fail(PlannerError::kInvalidOptions,
-                "skeleton.max_attach_distance must be in [0, 100] m, got {}", max_attach_distance);
+  if (auto e = schema().check_fields(*this)) {
+    return fail(PlannerError::kInvalidOptions, "skeleton.{}", *e);
   }
   return {};
 }

@@ -26,3 +26,7 @@ vantage_test(vantage_framework_wire_test
 vantage_test(vantage_framework_convert_test
   SOURCES convert_test.cpp
   LIBS vantage::convert)
+
+vantage_test(vantage_framework_option_binding_test
+  SOURCES option_binding_test.cpp
+  LIBS vantage::runtime)

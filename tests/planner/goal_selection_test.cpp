@@ -227,12 +227,64 @@ TEST(GoalSelectorFactoryTest, MakesTheBuiltinsByNameAndTakesNewOnes) {
   ASSERT_FALSE(unknown.has_value());
   EXPECT_EQ(unknown.error().code, PlannerError::kUnknownPlanner);
   EXPECT_NE(unknown.error().message.find("frontier"), std::string::npos);
-  factory.add("nbv_labels",
-              [](const GoalSelectorOptions& o) { return make_nbv_lines(o.nbv_lines); });
+  factory.add(GoalSelectorPlugin::of<NbvLinesOptions>(
+      "nbv_labels", "nbv_lines under another name", NbvLinesOptions::schema(),
+      [](const NbvLinesOptions& o, const PlannerCommon&) { return make_nbv_lines(o); }));
   EXPECT_TRUE(factory.make("nbv_labels", {}).has_value());
-  GoalSelectorOptions bad;
-  bad.csqmi.csqmi.sigma = 0.0;
-  EXPECT_FALSE(factory.make("csqmi", bad).has_value());
+  auto csqmi = factory.find("csqmi");
+  ASSERT_TRUE(csqmi.has_value());
+  options::OptionSet bad = (*csqmi)->default_options();
+  const options::Field* sigma = bad.find("sigma");
+  ASSERT_NE(sigma, nullptr);
+  EXPECT_TRUE(bad.set(*sigma, 0.0).has_value()) << "sigma = 0 is outside its range";
+  CsqmiSelectorOptions zero_sigma;
+  zero_sigma.csqmi.sigma = 0.0;
+  EXPECT_FALSE(
+      (*csqmi)->make(options::OptionSet::of(CsqmiSelectorOptions::schema(), zero_sigma)).has_value());
+}
+
+TEST(GoalSelectorPluginTest, EachPlannerDeclaresItsOwnOptionsOnce) {
+  const GoalSelectorFactory factory = builtin_goal_selectors();
+  auto csqmi = factory.find("csqmi");
+  ASSERT_TRUE(csqmi.has_value());
+  const options::OptionSet o = (*csqmi)->default_options();
+  for (const char* name : {"beams", "min_range", "max_range", "sigma", "independence_threshold",
+                           "min_information", "travel_weight", "candidate_spacing",
+                           "free_threshold", "min_branch_length", "cut_radius"}) {
+    EXPECT_NE(o.find(name), nullptr) << name;
+  }
+  // Shared by every planner: set by the manager from its own parameters.
+  EXPECT_EQ(o.find("clearance"), nullptr);
+  EXPECT_EQ(o.find("goal_separation"), nullptr);
+  const options::Field* beams = o.find("beams");
+  ASSERT_NE(beams, nullptr);
+  ASSERT_TRUE(beams->integer_range.has_value());
+  EXPECT_EQ(beams->integer_range->min, 1);
+  EXPECT_EQ(beams->integer_range->max, 100000);
+  EXPECT_EQ(std::get<std::int64_t>(o.get(*beams)), CsqmiOptions{}.beams);
+  // The range the schema states is the one validate() enforces.
+  CsqmiOptions too_many;
+  too_many.beams = 100001;
+  EXPECT_FALSE(too_many.validate().has_value());
+
+  auto lines = factory.find("nbv_lines");
+  ASSERT_TRUE(lines.has_value());
+  const options::OptionSet l = (*lines)->default_options();
+  for (const char* name : {"samples", "seed", "headings", "c1", "c2", "min_gain", "sensor_range",
+                           "min_gap", "min_line_length", "hough_votes"}) {
+    EXPECT_NE(l.find(name), nullptr) << name;
+  }
+}
+
+TEST(GoalSelectorPluginTest, TheSharedClearanceReachesThePlanner) {
+  const GoalSelectorFactory factory = builtin_goal_selectors();
+  auto frontier = factory.find("frontier");
+  ASSERT_TRUE(frontier.has_value());
+  PlannerCommon bad;
+  bad.exclusion.goal_separation = -1.0;
+  auto made = (*frontier)->make(bad);
+  ASSERT_FALSE(made.has_value());
+  EXPECT_EQ(made.error().code, PlannerError::kInvalidOptions);
 }
 
 }  // namespace

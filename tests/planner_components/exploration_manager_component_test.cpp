@@ -312,10 +312,14 @@ grid::OccupancyGrid labels_at(const std::vector<std::pair<grid::CellIndex, std::
   return labels;
 }
 
+struct NoOptions {};
+
 void register_most_uncertain_label() {
-  GoalSelectorRegistry::instance().add("most_uncertain_label", [](const GoalSelectorOptions&) {
-    return PlannerResult<std::unique_ptr<GoalSelector>>(std::make_unique<MostUncertainLabel>());
-  });
+  GoalSelectorRegistry::instance().add(GoalSelectorPlugin::of<NoOptions>(
+      "most_uncertain_label", "the most uncertain label cell", options::Schema<NoOptions>{},
+      [](const NoOptions&, const PlannerCommon&) {
+        return PlannerResult<std::unique_ptr<GoalSelector>>(std::make_unique<MostUncertainLabel>());
+      }));
 }
 
 TEST(ExplorationManagerNodeTest, ASelectorAddedByNameReadsTheLabelUncertainty) {
@@ -404,6 +408,7 @@ class ManagerRig {
     stop_ = probe.create_publisher<std_msgs::msg::Empty>("exploration_manager/stop");
   }
   bool loaded() const { return manager_ != nullptr; }
+  Node& manager() { return *manager_; }
   ComponentGraph& graph() { return graph_; }
   Node& probe() { return graph_.probe("capture_server"); }
   void request_start() { start_->publish(std_msgs::msg::Empty{}); }
@@ -500,6 +505,45 @@ TEST(ExplorationManagerNodeTest, RejectsUnknownPlannersAndCsqmiWithoutTheAngleGr
                                   {param("planner", "frontier"), param("angle_grid_topic", "")});
   ASSERT_NE(frontier, nullptr);
   EXPECT_TRUE(frontier->configuration_errors().empty());
+}
+
+TEST(ExplorationManagerNodeTest, TheChosenPlannerDeclaresItsOwnParametersUnderItsName) {
+  ManagerRig rig({param("planner", "frontier"), param("frontier.min_frontier_length", 1.5),
+                  param("csqmi.beams", 90)});  // another planner's: accepted, not declared
+  ASSERT_TRUE(rig.loaded());
+  Node& manager = rig.manager();
+  EXPECT_DOUBLE_EQ(manager.get_parameter<double>("frontier.min_frontier_length"), 1.5);
+  EXPECT_TRUE(manager.parameters().has("frontier.free_threshold"));
+  EXPECT_TRUE(manager.parameters().has("robot_radius"));
+  EXPECT_FALSE(manager.parameters().has("csqmi.beams"));
+  EXPECT_FALSE(manager.parameters().has("frontier.clearance"));
+  const auto d = manager.parameters().describe("frontier.obstacle_inflation");
+  ASSERT_TRUE(d.has_value());
+  ASSERT_TRUE(d->floating_point_range.has_value());
+  EXPECT_DOUBLE_EQ(d->floating_point_range->to, 10.0);
+
+  ComponentGraph graph;
+  auto bad = graph.construct("vantage::planner::ExplorationManagerNode",
+                             {param("planner", "csqmi"), param("csqmi.beams", 0)});
+  ASSERT_NE(bad, nullptr);
+  ASSERT_FALSE(bad->configuration_errors().empty());
+  EXPECT_NE(bad->configuration_errors().front().find("csqmi.beams"), std::string::npos)
+      << bad->configuration_errors().front();
+}
+
+TEST(ExplorationManagerNodeTest, PlannerParametersAreSettableWhileTheMissionRuns) {
+  ManagerRig rig({param("planner", "frontier")});
+  ASSERT_TRUE(rig.loaded());
+  ParameterStore& p = rig.manager().parameters();
+  EXPECT_TRUE(p.set("frontier.min_frontier_length", ParameterValue(2.0)).successful);
+  EXPECT_DOUBLE_EQ(rig.manager().get_parameter<double>("frontier.min_frontier_length"), 2.0);
+  EXPECT_TRUE(p.set("robot_radius", ParameterValue(0.3)).successful);
+  EXPECT_FALSE(p.set("frontier.obstacle_inflation", ParameterValue(-1.0)).successful);
+  const SetParameterResult crossed = p.set("frontier.free_threshold", ParameterValue(80));
+  EXPECT_FALSE(crossed.successful) << "free_threshold above occupied_threshold";
+  EXPECT_NE(crossed.reason.find("occupied_threshold"), std::string::npos) << crossed.reason;
+  // The manager's own options are fixed once it runs.
+  EXPECT_FALSE(p.set("planner", ParameterValue("csqmi")).successful);
 }
 
 }  // namespace

@@ -237,6 +237,18 @@ std::vector<ParameterOverride> ParameterStore::unused_overrides() const {
   return out;
 }
 
+std::vector<ParameterOverride> ParameterStore::take_overrides(const std::string& prefix) {
+  std::lock_guard lock(mutex_);
+  std::vector<ParameterOverride> out;
+  for (std::size_t i = 0; i < overrides_.size(); ++i) {
+    if (!override_used_[i] && overrides_[i].name.starts_with(prefix)) {
+      override_used_[i] = true;
+      out.push_back(overrides_[i]);
+    }
+  }
+  return out;
+}
+
 std::optional<std::string> ParameterStore::override_source(const std::string& name) const {
   std::lock_guard lock(mutex_);
   for (std::size_t i = overrides_.size(); i-- > 0;) {

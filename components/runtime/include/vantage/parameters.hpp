@@ -121,6 +121,9 @@ class ParameterStore {
   void add_validator(Validator validator);
   void add_observer(std::function<void(const std::string&, const ParameterValue&)> observer);
 
+  /// Marks the overrides of names starting with `prefix` as used and returns them (for a
+  /// component that knows them to be meant for a part it does not load, e.g. another planner).
+  std::vector<ParameterOverride> take_overrides(const std::string& prefix);
   /// Overrides that no declare() consumed (unknown parameters for this node).
   std::vector<ParameterOverride> unused_overrides() const;
   /// Where the value of `name` came from when an override set it ("config/slam.yaml:12").

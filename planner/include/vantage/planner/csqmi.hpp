@@ -39,6 +39,7 @@
 
 #include <Eigen/Core>
 
+#include <vantage/base/options_fwd.hpp>
 #include <vantage/grid/grid_geometry.hpp>
 #include <vantage/mapping/dense_angle_grid.hpp>
 #include <vantage/planner/planner_error.hpp>
@@ -58,6 +59,8 @@ struct CsqmiOptions {
   double occupied_log_odds = 3.5;       ///< log-odds read as certainly occupied (at or above)
 
   PlannerResult<void> validate() const;
+  /// Names, ranges, units and descriptions of the options above (parameters of a planner).
+  static const options::Schema<CsqmiOptions>& schema();
 };
 
 /// One cell crossed by a beam: occupancy probability and range (metres from the sensor).

@@ -16,6 +16,7 @@
 #include <memory>
 #include <optional>
 
+#include <vantage/base/options_fwd.hpp>
 #include <vantage/planner/csqmi.hpp>
 #include <vantage/planner/goal_selector.hpp>
 #include <vantage/planner/partition.hpp>
@@ -33,6 +34,8 @@ struct CsqmiSelectorOptions {
   double travel_weight = 0.0;       ///< 1/m in the score's exp(-travel_weight * travel)
 
   PlannerResult<void> validate() const;
+  /// Names, ranges, units and descriptions of the options above (parameters of a planner).
+  static const options::Schema<CsqmiSelectorOptions>& schema();
 };
 
 /// The local maximum found on one skeleton segment.

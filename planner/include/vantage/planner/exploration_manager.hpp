@@ -24,6 +24,7 @@
 
 #include <Eigen/Core>
 
+#include <vantage/base/options_fwd.hpp>
 #include <vantage/base/pose2.hpp>
 #include <vantage/base/time.hpp>
 #include <vantage/planner/goal_selector.hpp>
@@ -45,6 +46,9 @@ struct ExplorationOptions {
   double progress_distance = 1.0;
 
   PlannerResult<void> validate() const;
+  /// max_consecutive_failures and failure_progress_distance (the budgets, infinite here, are
+  /// set by their owner: a component says "0 = none").
+  static const options::Schema<ExplorationOptions>& schema();
 };
 
 enum class MissionState { kIdle, kCapturing, kPlanning, kNavigating, kFinished };
@@ -128,6 +132,11 @@ class ExplorationManager {
   MissionState state() const { return state_; }
   StopReason stop_reason() const { return stop_reason_; }
   const GoalSelector& selector() const { return *selector_; }
+  /// Replaces the goal selector (new options at run time); the mission goes on with its
+  /// history. A null selector is ignored.
+  void replace_selector(std::unique_ptr<GoalSelector> selector) {
+    if (selector) selector_ = std::move(selector);
+  }
   const std::vector<Eigen::Vector2d>& captures() const { return captures_; }
   const std::vector<Eigen::Vector2d>& blacklist() const { return blacklist_; }
   std::optional<Eigen::Vector2d> current_goal() const { return goal_; }

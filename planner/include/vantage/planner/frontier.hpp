@@ -14,6 +14,7 @@
 
 #include <Eigen/Core>
 
+#include <vantage/base/options_fwd.hpp>
 #include <vantage/grid/occupancy_grid.hpp>
 #include <vantage/planner/goal_selector.hpp>
 
@@ -27,6 +28,8 @@ struct FrontierOptions {
   ExclusionOptions exclusion;
 
   PlannerResult<void> validate() const;
+  /// Names, ranges, units and descriptions of the options above (parameters of a planner).
+  static const options::Schema<FrontierOptions>& schema();
 };
 
 struct Frontier {

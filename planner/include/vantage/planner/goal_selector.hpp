@@ -1,6 +1,6 @@
 #pragma once
 // The goal-selection interface every exploration planner implements (csqmi, frontier,
-// nbv_lines, and the object-map planners perception adds): given the maps, the robot and the
+// nbv_lines, and the planners other modules register as plugins): given the maps, the robot and the
 // history, choose where to capture the next panorama, and say why, candidate by candidate.
 // Positions are metres in the frame of the map (`map`).
 
@@ -13,6 +13,7 @@
 
 #include <Eigen/Core>
 
+#include <vantage/base/options_fwd.hpp>
 #include <vantage/base/pose2.hpp>
 #include <vantage/grid/occupancy_grid.hpp>
 #include <vantage/mapping/dense_angle_grid.hpp>
@@ -29,7 +30,7 @@ struct PlanningRequest {
   std::span<const Eigen::Vector2d> captures;   ///< past panorama positions, oldest first
   std::span<const Eigen::Vector2d> reserved;   ///< goals held by other robots
   std::span<const Eigen::Vector2d> blacklist;  ///< goals that proved unreachable
-  /// Optional: label uncertainty of the object map (perception's fusion), frame `map`, in its
+  /// Optional: label uncertainty of the object map (the fusion of detections), frame `map`, in its
   /// own geometry (it need not match `map`): 0..100 = uncertainty in percent, -1 = no data.
   /// Read by label-based gains; ignored by csqmi, frontier and nbv_lines.
   const grid::OccupancyGrid* label_uncertainty = nullptr;
@@ -90,6 +91,8 @@ struct ExclusionOptions {
   double blacklist_radius = 0.5;  ///< metres from a blacklisted goal
 
   PlannerResult<void> validate() const;
+  /// Names, ranges, units and descriptions of the options above (parameters of a planner).
+  static const options::Schema<ExclusionOptions>& schema();
 };
 
 /// kReserved / kBlacklisted when `position` is too near one of the request's goals, else

@@ -8,7 +8,7 @@
 //    end points of different lines joined by "assumed lines" (the gaps in the outline of what
 //    has been seen); V(p) is the length of assumed line visible from p within sensor range and
 //    field of view, by ray casting on the grid.
-//  - the object-map gains of the perception module implement ViewGain the same way.
+//  - gains of other modules (e.g. on an object map) implement ViewGain the same way.
 // On an occupancy grid a gap that opens onto mapped space shows nothing new: with
 // only_open_gaps (default) a gap point counts for a viewpoint only when the ray from the
 // viewpoint through it goes on into unknown space within sensor range (before an obstacle), as
@@ -23,6 +23,7 @@
 
 #include <Eigen/Core>
 
+#include <vantage/base/options_fwd.hpp>
 #include <vantage/grid/occupancy_grid.hpp>
 #include <vantage/planner/goal_selector.hpp>
 
@@ -64,6 +65,8 @@ struct SampledViewOptions {
   ExclusionOptions exclusion;
 
   PlannerResult<void> validate() const;
+  /// Names, ranges, units and descriptions of the options above (parameters of a planner).
+  static const options::Schema<SampledViewOptions>& schema();
 };
 
 /// Samples candidates and scores them with the weighted sum of its gains.
@@ -102,6 +105,8 @@ struct AssumedLinesOptions {
   double fov = 6.283185307179586;  ///< radians; 2 pi = a panorama
 
   PlannerResult<void> validate() const;
+  /// Names, ranges, units and descriptions of the options above (parameters of a planner).
+  static const options::Schema<AssumedLinesOptions>& schema();
 };
 
 /// Line segments through the surface cells (occupied with a free 4-neighbour), by the

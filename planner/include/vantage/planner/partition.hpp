@@ -8,6 +8,7 @@
 
 #include <Eigen/Core>
 
+#include <vantage/base/options_fwd.hpp>
 #include <vantage/grid/grid_geometry.hpp>
 #include <vantage/planner/planner_error.hpp>
 #include <vantage/planner/skeleton.hpp>
@@ -19,6 +20,8 @@ struct PartitionOptions {
   double max_snap_distance = 1.0;  ///< metres; captures farther from the skeleton do not cut it
 
   PlannerResult<void> validate() const;
+  /// Names, ranges, units and descriptions of the options above (parameters of a planner).
+  static const options::Schema<PartitionOptions>& schema();
 };
 
 /// A connected piece of the skeleton. Cells are in breadth-first order from an end of the

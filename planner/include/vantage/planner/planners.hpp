@@ -3,11 +3,11 @@
 // bound by the exploration manager under "<name>." for the chosen planner only) and a maker.
 // The planner module registers csqmi, frontier and nbv_lines; another module registers its
 // own from a plugin library (the build lists their names in <library>.planners, see
-// vantage/plugin_index.hpp in the framework), e.g. perception's nbv_labels and nbv_combined:
+// vantage/plugin_index.hpp in the framework), e.g. object-map planners:
 //
-//   VANTAGE_REGISTER_GOAL_SELECTORS(register_label_planners)
+//   VANTAGE_REGISTER_GOAL_SELECTORS(add_label_planners)
 //
-// where register_label_planners(GoalSelectorFactory&) adds its plugins.
+// where add_label_planners(GoalSelectorFactory&) adds its plugins.
 
 #include <functional>
 #include <memory>
@@ -51,12 +51,12 @@ class GoalSelectorPlugin {
 
   GoalSelectorPlugin(std::string name, std::string description, options::OptionSet defaults,
                      Maker maker);
-  /// A plugin whose options are an O described by `schema` (defaults: O{}).
+  /// A plugin whose options are an O described by `schema` (defaults: O{}); `make` gets a copy
+  /// of them to complete with the PlannerCommon part.
   template <typename O>
   static GoalSelectorPlugin of(
       std::string name, std::string description, const options::Schema<O>& schema,
-      std::function<PlannerResult<std::unique_ptr<GoalSelector>>(const O&, const PlannerCommon&)>
-          make) {
+      std::function<PlannerResult<std::unique_ptr<GoalSelector>>(O, const PlannerCommon&)> make) {
     return GoalSelectorPlugin(
         std::move(name), std::move(description), options::OptionSet::of(schema, O{}),
         [make = std::move(make)](const options::OptionSet& o, const PlannerCommon& common) {

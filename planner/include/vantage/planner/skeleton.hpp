@@ -11,6 +11,7 @@
 
 #include <Eigen/Core>
 
+#include <vantage/base/options_fwd.hpp>
 #include <vantage/grid/grid_geometry.hpp>
 #include <vantage/grid/occupancy_grid.hpp>
 #include <vantage/planner/planner_error.hpp>
@@ -28,6 +29,8 @@ struct SkeletonOptions {
   double max_attach_distance = 1.0;  ///< metres the robot may be from the cleared free region
 
   PlannerResult<void> validate() const;
+  /// Names, ranges, units and descriptions of the options above (parameters of a planner).
+  static const options::Schema<SkeletonOptions>& schema();
 };
 
 struct Skeleton {

@@ -40,14 +40,18 @@ enum class Kind : std::uint8_t {
   kBool, kInteger, kDouble, kString, kDoubleArray, kIntegerArray, kStringArray,
 };
 
-/// The range of a number option: [min, max], or (min, max] with min_exclusive.
+/// The range of a number option: [min, max], either end open with min_exclusive /
+/// max_exclusive ({.min = 0.0, .max = 1.0, .min_exclusive = true} is (0, 1]).
 template <typename N>
 struct Range {
   N min;
   N max;
   bool min_exclusive = false;
+  bool max_exclusive = false;
 
-  bool contains(N x) const { return (min_exclusive ? x > min : x >= min) && x <= max; }
+  bool contains(N x) const {
+    return (min_exclusive ? x > min : x >= min) && (max_exclusive ? x < max : x <= max);
+  }
 };
 
 /// One option, type-erased: get and set act on the options struct the schema describes.
@@ -81,7 +85,8 @@ concept HasValidate = requires(const T& t) {
 
 template <typename V>
 std::string describe_range(const Range<V>& r) {
-  return fmt::format("{}{}, {}]", r.min_exclusive ? "(" : "[", r.min, r.max);
+  return fmt::format("{}{}, {}{}", r.min_exclusive ? "(" : "[", r.min, r.max,
+                     r.max_exclusive ? ")" : "]");
 }
 
 }  // namespace detail
