@@ -18,6 +18,7 @@
 #include <optional>
 #include <string>
 #include <string_view>
+#include <type_traits>
 
 #include <vantage/base/options.hpp>
 #include <vantage/node.hpp>
@@ -67,8 +68,9 @@ class BoundOptions {
 
  private:
   template <typename U>
-  friend std::optional<BoundOptions<U>> bind(Node&, std::string, const options::Schema<U>&, U,
-                                             std::function<void(const U&)>);
+  friend std::optional<BoundOptions<U>> bind(Node&, std::string, const options::Schema<U>&,
+                                             std::type_identity_t<U>,
+                                             std::type_identity_t<std::function<void(const U&)>>);
   explicit BoundOptions(std::shared_ptr<OptionBinding> b) : binding_(std::move(b)) {}
   std::shared_ptr<OptionBinding> binding_;
 };
@@ -77,8 +79,9 @@ class BoundOptions {
 /// configuration is unusable (the reasons are on the node).
 template <typename T>
 std::optional<BoundOptions<T>> bind(Node& node, std::string prefix,
-                                    const options::Schema<T>& schema, T defaults = T{},
-                                    std::function<void(const T&)> on_change = {}) {
+                                    const options::Schema<T>& schema,
+                                    std::type_identity_t<T> defaults = T{},
+                                    std::type_identity_t<std::function<void(const T&)>> on_change = {}) {
   OptionBinding::OnChange erased;
   if (on_change) {
     erased = [on_change = std::move(on_change)](const options::OptionSet& s) {

@@ -170,7 +170,7 @@ class Schema {
         return n + ": a number is required";
       }
       if (!range.contains(x)) {
-        return fmt::format("{}: {} is outside ", n, x) +  + detail::describe_range(range);
+        return fmt::format("{}: {} is outside ", n, x) + detail::describe_range(range);
       }
       at(*static_cast<T*>(o)) = static_cast<M>(x);
       return std::nullopt;
@@ -199,7 +199,7 @@ class Schema {
         return n + ": a number of seconds is required";
       }
       if (!range.contains(x)) {
-        return fmt::format("{}: {} s is outside ", n, x) +  + detail::describe_range(range);
+        return fmt::format("{}: {} s is outside ", n, x) + detail::describe_range(range);
       }
       static_cast<T*>(o)->*member =
           std::chrono::round<D>(std::chrono::duration<double>(x));
