@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <fstream>
 #include <map>
 #include <numbers>
 #include <optional>
@@ -11,6 +12,7 @@
 
 #include <gtest/gtest.h>
 
+#include <vantage/base/options.hpp>
 #include <vantage/perception/label_planners.hpp>
 #include <vantage/planner/planners.hpp>
 
@@ -267,7 +269,7 @@ TEST(LabelPlannerTest, CombinedWithAllWeightOnOneTermChoosesWhatThatPlannerChoos
 
 TEST(LabelPlannerTest, FactoryAndRegistryMakeThemByName) {
   planner::GoalSelectorFactory factory = planner::builtin_goal_selectors();
-  add_label_planners(factory, {});
+  add_label_planners(factory);
   const std::vector<std::string> names = factory.names();
   for (const char* name : {"csqmi", "frontier", "nbv_lines", "nbv_labels", "nbv_combined"}) {
     EXPECT_NE(std::find(names.begin(), names.end(), name), names.end()) << name;
@@ -278,10 +280,65 @@ TEST(LabelPlannerTest, FactoryAndRegistryMakeThemByName) {
     EXPECT_EQ((*s)->name(), name);
   }
 
-  ASSERT_TRUE(register_label_planners());
-  auto from_registry = planner::GoalSelectorRegistry::instance().factory().make("nbv_combined", {});
+  // The library registered both when it was loaded.
+  auto plugin = planner::GoalSelectorRegistry::instance().find("nbv_combined");
+  ASSERT_TRUE(plugin) << plugin.error().message;
+  auto from_registry = plugin->make();
   ASSERT_TRUE(from_registry) << from_registry.error().message;
   EXPECT_EQ((*from_registry)->name(), "nbv_combined");
+}
+
+TEST(LabelPlannerTest, ThePlannerIndexBesideTheLibraryListsBoth) {
+  std::ifstream index(VANTAGE_BINARY_DIR "/lib/vantage_perception_planning.planners");
+  ASSERT_TRUE(index) << "no index beside the library";
+  std::vector<std::string> listed;
+  for (std::string line; std::getline(index, line);) {
+    if (!line.empty()) listed.push_back(line);
+  }
+  EXPECT_EQ(listed, (std::vector<std::string>{"nbv_labels", "nbv_combined"}));
+}
+
+TEST(LabelPlannerTest, PluginDefaultsAreTheSampledViewAndLabelDefaults) {
+  planner::GoalSelectorFactory factory;
+  add_label_planners(factory);
+  auto labels = factory.find("nbv_labels");
+  auto combined = factory.find("nbv_combined");
+  ASSERT_TRUE(labels && combined);
+  const auto l = (*labels)->default_options().as<NbvLabelsOptions>();
+  const auto c = (*combined)->default_options().as<NbvCombinedOptions>();
+  const planner::SampledViewOptions sampling;
+  const LabelPlannerOptions label_options;
+  for (const planner::SampledViewOptions& s : {l.sampling, c.lines.sampling}) {
+    EXPECT_EQ(s.samples, sampling.samples);
+    EXPECT_EQ(s.seed, sampling.seed);
+    EXPECT_EQ(s.headings, sampling.headings);
+    EXPECT_EQ(s.c1, sampling.c1);
+    EXPECT_EQ(s.c2, sampling.c2);
+    EXPECT_EQ(s.free_threshold, sampling.free_threshold);
+    EXPECT_EQ(s.occupied_threshold, sampling.occupied_threshold);
+  }
+  for (const LabelPlannerOptions& o : {l.labels, c.labels}) {
+    EXPECT_EQ(o.labels_min_gain, label_options.labels_min_gain);
+    EXPECT_EQ(o.label_weight, label_options.label_weight);
+    EXPECT_EQ(o.combined_min_gain, label_options.combined_min_gain);
+    EXPECT_EQ(o.view.max_range, label_options.view.max_range);
+  }
+  // Each plugin declares the options it uses under their own names.
+  const options::OptionSet lo = (*labels)->default_options();
+  const options::OptionSet co = (*combined)->default_options();
+  for (const char* name : {"samples", "seed", "labels_min_gain", "view.max_range"}) {
+    EXPECT_NE(lo.find(name), nullptr) << name;
+  }
+  for (const char* name : {"samples", "label_weight", "combined_min_gain", "view.hfov"}) {
+    EXPECT_NE(co.find(name), nullptr) << name;
+  }
+  // Clearance comes from PlannerCommon; a min_gain the plugin replaces is not offered.
+  for (const char* name : {"clearance", "min_gain", "label_weight"}) {
+    EXPECT_EQ(lo.find(name), nullptr) << name;
+  }
+  for (const char* name : {"clearance", "min_gain", "labels_min_gain"}) {
+    EXPECT_EQ(co.find(name), nullptr) << name;
+  }
 }
 
 TEST(LabelPlannerTest, InvalidOptionsAreRejectedWithTheOptionNamed) {
@@ -295,13 +352,31 @@ TEST(LabelPlannerTest, InvalidOptionsAreRejectedWithTheOptionNamed) {
   LabelPlannerOptions range;
   range.view.max_range = 0.5;  // below min_range
   EXPECT_FALSE(make_nbv_labels(sampling(), range));
-  EXPECT_FALSE(register_label_planners(range));
-
   planner::GoalSelectorFactory factory;
-  add_label_planners(factory, weight);
-  auto made = factory.make("nbv_combined", {});
+  add_label_planners(factory);
+  auto labels_plugin = factory.find("nbv_labels");
+  ASSERT_TRUE(labels_plugin);
+  NbvLabelsOptions bad_labels;
+  bad_labels.labels = range;
+  EXPECT_FALSE(
+      (*labels_plugin)->make(options::OptionSet::of(NbvLabelsOptions::schema(), bad_labels)));
+
+  auto combined_plugin = factory.find("nbv_combined");
+  ASSERT_TRUE(combined_plugin);
+  NbvCombinedOptions bad_combined;
+  bad_combined.labels = weight;
+  auto made =
+      (*combined_plugin)->make(options::OptionSet::of(NbvCombinedOptions::schema(), bad_combined));
   ASSERT_FALSE(made);
   EXPECT_EQ(made.error().code, planner::PlannerError::kInvalidOptions);
+
+  // Set as a parameter, the value is refused with the option named.
+  options::OptionSet set = (*combined_plugin)->default_options();
+  ASSERT_NE(set.find("label_weight"), nullptr);
+  const options::Field field = *set.find("label_weight");
+  const auto refused = set.set(field, 1.5);
+  ASSERT_TRUE(refused);
+  EXPECT_NE(refused->find("label_weight"), std::string::npos) << *refused;
 }
 
 }  // namespace

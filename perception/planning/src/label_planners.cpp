@@ -1,7 +1,10 @@
 #include <algorithm>
 #include <cmath>
+#include <limits>
+#include <string>
 #include <unordered_map>
 
+#include <vantage/base/options.hpp>
 #include <vantage/perception/label_planners.hpp>
 
 namespace vantage::perception {
@@ -88,21 +91,25 @@ class CombinedSelector final : public GoalSelector {
 
 }  // namespace
 
+const options::Schema<LabelPlannerOptions>& LabelPlannerOptions::schema() {
+  using O = LabelPlannerOptions;
+  static const options::Schema<O> s = [] {
+    options::Schema<O> o;
+    o.nest("view", &O::view, ViewGainOptions::schema())
+        .add("labels_min_gain", &O::labels_min_gain, {0.0, std::numeric_limits<double>::max()},
+             "m^2", "nbv_labels stops when no view sees more label-uncertain area than this")
+        .add("label_weight", &O::label_weight, {0.0, 1.0}, "",
+             "nbv_combined: weight of the label term (1 - it: the assumed lines')")
+        .add("combined_min_gain", &O::combined_min_gain, {0.0, 1.0}, "",
+             "nbv_combined stops below this combined (normalised) gain");
+    return o;
+  }();
+  return s;
+}
+
 PlannerResult<void> LabelPlannerOptions::validate() const {
-  if (auto ok = check_view(view); !ok) return ok;
-  if (!(labels_min_gain >= 0.0) || !std::isfinite(labels_min_gain)) {
-    return fail(PlannerError::kInvalidOptions, "nbv_labels.min_gain must be >= 0, got {}",
-                labels_min_gain);
-  }
-  if (!(label_weight >= 0.0 && label_weight <= 1.0)) {
-    return fail(PlannerError::kInvalidOptions, "nbv_combined.label_weight {} not in [0, 1]",
-                label_weight);
-  }
-  if (!(combined_min_gain >= 0.0 && combined_min_gain <= 1.0)) {
-    return fail(PlannerError::kInvalidOptions, "nbv_combined.min_gain {} not in [0, 1]",
-                combined_min_gain);
-  }
-  return {};
+  if (auto e = schema().check_fields(*this)) return fail(PlannerError::kInvalidOptions, "{}", *e);
+  return check_view(view);
 }
 
 PlannerResult<std::unique_ptr<LabelUncertaintyGain>> LabelUncertaintyGain::create(
@@ -181,20 +188,73 @@ PlannerResult<std::unique_ptr<GoalSelector>> make_nbv_combined(
                            options.label_weight, options.combined_min_gain));
 }
 
-void add_label_planners(planner::GoalSelectorFactory& factory, const LabelPlannerOptions& options) {
-  factory.add("nbv_labels", [options](const planner::GoalSelectorOptions& o) {
-    return make_nbv_labels(o.nbv_lines.sampling, options);
-  });
-  factory.add("nbv_combined", [options](const planner::GoalSelectorOptions& o) {
-    return make_nbv_combined(o.nbv_lines, options);
-  });
+const options::Schema<NbvLabelsOptions>& NbvLabelsOptions::schema() {
+  using O = NbvLabelsOptions;
+  static const options::Schema<O> s = [] {
+    options::Schema<O> o;
+    // The sampler's min_gain is labels_min_gain, its clearance PlannerCommon's; nbv_combined's
+    // options are not used.
+    o.nest("", &O::sampling, planner::SampledViewOptions::schema())
+        .without("min_gain")
+        .without("clearance")
+        .nest("", &O::labels, LabelPlannerOptions::schema())
+        .without("label_weight")
+        .without("combined_min_gain");
+    return o;
+  }();
+  return s;
 }
 
-PlannerResult<void> register_label_planners(const LabelPlannerOptions& options) {
-  if (auto ok = options.validate(); !ok) return ok;
-  planner::GoalSelectorRegistry::instance().extend(
-      [&options](planner::GoalSelectorFactory& factory) { add_label_planners(factory, options); });
-  return {};
+const options::Schema<NbvCombinedOptions>& NbvCombinedOptions::schema() {
+  using O = NbvCombinedOptions;
+  static const options::Schema<O> s = [] {
+    options::Schema<O> o;
+    // The sampler's min_gain is combined_min_gain; the label half keeps every candidate.
+    o.nest("", &O::lines, planner::NbvLinesOptions::schema())
+        .without("min_gain")
+        .nest("", &O::labels, LabelPlannerOptions::schema())
+        .without("labels_min_gain");
+    return o;
+  }();
+  return s;
+}
+
+namespace {
+
+void add_nbv_labels(planner::GoalSelectorFactory& factory) {
+  factory.add(planner::GoalSelectorPlugin::of<NbvLabelsOptions>(
+      "nbv_labels",
+      "Sampled views scored with the label information gain: the label-uncertain area a "
+      "panorama from the view would see",
+      NbvLabelsOptions::schema(), [](NbvLabelsOptions o, const planner::PlannerCommon& common) {
+        o.sampling.exclusion = common.exclusion;
+        o.sampling.clearance = common.clearance;
+        return make_nbv_labels(o.sampling, o.labels);
+      }));
+}
+
+void add_nbv_combined(planner::GoalSelectorFactory& factory) {
+  factory.add(planner::GoalSelectorPlugin::of<NbvCombinedOptions>(
+      "nbv_combined",
+      "Sampled views scored with the weighted sum of the label gain and the assumed-lines gain, "
+      "each normalised by its maximum",
+      NbvCombinedOptions::schema(), [](NbvCombinedOptions o, const planner::PlannerCommon& common) {
+        o.lines.sampling.exclusion = common.exclusion;
+        o.lines.sampling.clearance = common.clearance;
+        // The assumed lines read the map with the sampler's thresholds (as nbv_lines does).
+        o.lines.lines.free_threshold = o.lines.sampling.free_threshold;
+        o.lines.lines.occupied_threshold = o.lines.sampling.occupied_threshold;
+        return make_nbv_combined(o.lines, o.labels);
+      }));
+}
+
+}  // namespace
+
+void add_label_planners(planner::GoalSelectorFactory& factory) {
+  add_nbv_labels(factory);
+  add_nbv_combined(factory);
 }
 
 }  // namespace vantage::perception
+
+VANTAGE_REGISTER_GOAL_SELECTORS(vantage::perception::add_label_planners)

@@ -16,18 +16,20 @@
 // The label uncertainty comes with the request (PlanningRequest::label_uncertainty, percent,
 // as the fusion publishes it on /label_uncertainty); without it every cell counts as unseen.
 //
-// Registration: add_label_planners() adds both to a GoalSelectorFactory (after
-// builtin_goal_selectors()); register_label_planners() adds them to the process-wide
-// planner::GoalSelectorRegistry, from which the exploration manager component makes the
-// selector its `planner` parameter names: a program calls it once before it loads that
-// component. They read the shared sampled-view options of nbv_lines (GoalSelectorOptions::
-// nbv_lines: sampling, and for nbv_combined the assumed lines) with their own gain thresholds.
+// Plugins: the library is a goal-selector plugin of the planner (planner/planners.hpp). Loaded,
+// it adds both to planner::GoalSelectorRegistry (VANTAGE_REGISTER_GOAL_SELECTORS), and the build
+// lists them in <libdir>/vantage_perception_planning.planners, so the exploration manager finds
+// and opens it by planner name. Each declares its own options, bound by the manager under
+// "<name>.": the sampled-view options it uses (nbv_combined also the assumed lines) and the
+// label options (LabelPlannerOptions); clearance and exclusion come from PlannerCommon.
+// add_label_planners() adds the same plugins to any factory.
 
 #include <memory>
 #include <string>
 #include <utility>
 #include <vector>
 
+#include <vantage/base/options_fwd.hpp>
 #include <vantage/perception/label_uncertainty.hpp>
 #include <vantage/planner/goal_selector.hpp>
 #include <vantage/planner/nbv_lines.hpp>
@@ -41,7 +43,10 @@ struct LabelPlannerOptions {
   double label_weight = 0.5;        ///< nbv_combined: weight of the label term, [0, 1]
   double combined_min_gain = 0.02;  ///< nbv_combined stops below this (dimensionless) gain
 
+  /// The ranges of schema(), then the label gain's own checks (min_range < max_range, ...).
   planner::PlannerResult<void> validate() const;
+  /// "view.*" (the ViewGainOptions), labels_min_gain, label_weight, combined_min_gain.
+  static const options::Schema<LabelPlannerOptions>& schema();
 };
 
 /// The label information gain as a planner ViewGain (prepare() resamples the request's label
@@ -75,12 +80,32 @@ planner::PlannerResult<std::unique_ptr<planner::GoalSelector>> make_nbv_labels(
 planner::PlannerResult<std::unique_ptr<planner::GoalSelector>> make_nbv_combined(
     const planner::NbvLinesOptions& lines, const LabelPlannerOptions& options);
 
-/// Registers "nbv_labels" and "nbv_combined" in `factory` (options are validated when a
-/// selector is made: an invalid set makes make() fail with kInvalidOptions).
-void add_label_planners(planner::GoalSelectorFactory& factory, const LabelPlannerOptions& options);
+/// The options of the nbv_labels plugin.
+struct NbvLabelsOptions {
+  /// The sampler (its min_gain is labels.labels_min_gain; clearance and exclusion come from
+  /// PlannerCommon).
+  planner::SampledViewOptions sampling;
+  LabelPlannerOptions labels;
 
-/// add_label_planners() on planner::GoalSelectorRegistry::instance() (replacing an earlier
-/// registration); fails with kInvalidOptions, registering nothing, when `options` are invalid.
-planner::PlannerResult<void> register_label_planners(const LabelPlannerOptions& options = {});
+  /// The sampler's options flat but min_gain and clearance, the label gain's "view.*",
+  /// labels_min_gain.
+  static const options::Schema<NbvLabelsOptions>& schema();
+};
+
+/// The options of the nbv_combined plugin.
+struct NbvCombinedOptions {
+  /// The samples and the assumed lines (the sampler's min_gain is labels.combined_min_gain).
+  planner::NbvLinesOptions lines;
+  LabelPlannerOptions labels;
+
+  /// The nbv_lines options but min_gain, the label gain's "view.*", label_weight,
+  /// combined_min_gain.
+  static const options::Schema<NbvCombinedOptions>& schema();
+};
+
+/// Adds the plugins nbv_labels (options NbvLabelsOptions) and nbv_combined (options
+/// NbvCombinedOptions) to `factory`, their defaults those of the option structs; options
+/// outside their ranges or inconsistent make a plugin's make() fail with kInvalidOptions.
+void add_label_planners(planner::GoalSelectorFactory& factory);
 
 }  // namespace vantage::perception
