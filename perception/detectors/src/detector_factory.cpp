@@ -23,17 +23,14 @@ const options::Schema<DetectorOptions>& DetectorOptions::schema() {
   static const options::Schema<O> s = [] {
     std::vector<std::string> backends;
     for (const std::string_view b : detector_backends()) backends.emplace_back(b);
+    // The whole set is checked by validate(), which checks only the chosen back-end as a whole
+    // (a dnn without a model is fine with sim): the back-ends' schemas come without their checks.
+    const auto ranges_only = [](auto schema) { return schema.check_with({}); };
     options::Schema<O> o;
     o.add("backend", &O::backend, "Detector back-end: saliency | dnn | sim", backends)
-        .nest("saliency", &O::saliency, SaliencyOptions::schema())
-        .nest("dnn", &O::dnn, DnnOptions::schema())
-        .nest("sim", &O::sim, SimDetectorOptions::schema())
-        // Only the chosen back-end must be consistent (a dnn without a model is fine with sim).
-        .check_with([](const O& d) -> std::optional<std::string> {
-          auto ok = d.validate();
-          if (ok) return std::nullopt;
-          return ok.error().message;
-        });
+        .nest("saliency", &O::saliency, ranges_only(SaliencyOptions::schema()))
+        .nest("dnn", &O::dnn, ranges_only(DnnOptions::schema()))
+        .nest("sim", &O::sim, ranges_only(SimDetectorOptions::schema()));
     return o;
   }();
   return s;
