@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <fstream>
 #include <map>
 #include <memory>
@@ -257,6 +258,34 @@ TEST(DetectorComponentTest, SimWithoutGroundTruthDetectsNothingOnceTheWaitIsOver
   ASSERT_EQ(bench.received.size(), 1u);
   EXPECT_TRUE(bench.received.front().detections().empty());
   expect_same_header(bench.received.front(), scene.message);
+}
+
+TEST(DetectorComponentTest, TilingChangesWhileItRunsTheDetectorDoesNot) {
+  const testing::RenderedPanorama& scene = chair_scene();
+  Bench bench({{"backend", std::string("saliency")}});
+  ASSERT_TRUE(bench.detector);
+  ParameterStore& parameters = bench.detector->parameters();
+  ASSERT_TRUE(parameters.set("tiling.tile_columns", ParameterValue(std::int64_t{720})).successful);
+  ASSERT_TRUE(
+      parameters.set("tiling.overlap_columns", ParameterValue(std::int64_t{120})).successful);
+  // Tiles must overlap less than their width.
+  EXPECT_FALSE(
+      parameters.set("tiling.overlap_columns", ParameterValue(std::int64_t{720})).successful);
+  EXPECT_FALSE(parameters.set("tiling.tile_columns", ParameterValue(std::int64_t{-1})).successful);
+  // The back-end and its options are fixed once the detector is built.
+  EXPECT_FALSE(parameters.set("backend", ParameterValue(std::string("sim"))).successful);
+  EXPECT_FALSE(parameters.set("saliency.center_sigma", ParameterValue(5.0)).successful);
+
+  bench.send(scene.message);
+  ASSERT_EQ(bench.received.size(), 1u);
+  expect_same_header(bench.received.front(), scene.message);
+  const auto [first, last] =
+      testing::object_columns(red_chair(), scene.panorama.pose, scene.panorama.projection);
+  bool on_chair = false;
+  for (const auto& d : bench.received.front().detections()) {
+    on_chair = on_chair || (box_left(d) < last && box_right(d) > first);
+  }
+  EXPECT_TRUE(on_chair) << "no detection on the chair with tiles of 720 columns";
 }
 
 TEST(DetectorComponentTest, BadParametersAreConfigurationErrors) {

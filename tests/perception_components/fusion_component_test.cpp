@@ -4,6 +4,7 @@
 // detections to panoramas by stamp, the frame check and the uncertainty grid's geometry.
 
 #include <cmath>
+#include <cstdint>
 #include <filesystem>
 #include <fstream>
 #include <memory>
@@ -335,6 +336,27 @@ TEST(FusionComponentTest, TheUncertaintyMapTakesThePlannersGridOnceOneArrives) {
   // The wall circle was seen, 2 m from (1, 1); the grid's far corner never.
   EXPECT_EQ(value_at(*on_grid, 1.0 + std::sqrt(2.0), 1.0 + std::sqrt(2.0)), 0);
   EXPECT_EQ(value_at(*on_grid, 5.9, 4.9), 100);
+}
+
+TEST(FusionComponentTest, ObjectAndProjectionOptionsChangeWhileItRunsTheLabelMapsDoNot) {
+  Bench bench({}, true);
+  ASSERT_TRUE(bench.fusion && bench.detector);
+  ParameterStore& parameters = bench.fusion->parameters();
+  // Objects seen in fewer than two panoramas are left out from now on.
+  ASSERT_TRUE(parameters.set("objects.min_views", ParameterValue(std::int64_t{2})).successful);
+  bench.send(first_view());
+  ASSERT_FALSE(bench.outputs.fused_log.empty());
+  EXPECT_TRUE(bench.outputs.fused_log.back().objects().empty());
+  bench.send(second_view());
+  EXPECT_EQ(bench.outputs.fused_log.back().objects().size(), 1u);
+
+  // A change is checked like a start-up value, the whole set included.
+  EXPECT_FALSE(parameters.set("objects.min_views", ParameterValue(std::int64_t{0})).successful);
+  EXPECT_FALSE(parameters.set("projection.min_depth", ParameterValue(9.0)).successful);
+  EXPECT_TRUE(parameters.set("uncertainty.margin", ParameterValue(2.0)).successful);
+  // The label map, the frame and the output folder are fixed when the node starts.
+  EXPECT_FALSE(parameters.set("fusion.voxel_size", ParameterValue(0.1)).successful);
+  EXPECT_FALSE(parameters.set("map_frame", ParameterValue(std::string("odom"))).successful);
 }
 
 TEST(FusionComponentTest, BadParametersAreConfigurationErrors) {
