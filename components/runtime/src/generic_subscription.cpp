@@ -4,6 +4,7 @@
 #include <mutex>
 #include <stdexcept>
 
+#include <vantage/detail/node_internals.hpp>
 #include <vantage/names.hpp>
 #include <vantage/node.hpp>
 
@@ -43,7 +44,7 @@ struct GenericSubscription::Impl : public dds::DataReaderListener {
         queued.store(queue.size());
       }
       received.fetch_add(1);
-      node.notify();
+      detail::NodeAccess::core(node).notify();
     }
   }
 };
@@ -91,7 +92,7 @@ std::shared_ptr<GenericSubscription> create_generic_subscription(
     GenericSubscription::Callback callback) {
   auto sub = std::make_shared<GenericSubscription>(node, node.resolve_topic(topic), dds_type, qos,
                                                    std::move(callback));
-  node.add_waitable(sub);
+  detail::add_waitable(node, sub);
   return sub;
 }
 

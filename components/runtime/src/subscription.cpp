@@ -2,6 +2,7 @@
 #include <deque>
 #include <thread>
 
+#include <vantage/detail/node_internals.hpp>
 #include <vantage/node.hpp>
 
 #include "dds_participant.hpp"
@@ -146,9 +147,9 @@ void SubscriptionBase::enqueue(std::shared_ptr<const void> message, const Messag
   }
   s.received.fetch_add(1, std::memory_order_relaxed);
   if (info.from_intra_process) {
-    s.node.notify();
+    NodeAccess::core(s.node).notify();
   } else {
-    s.node.deliver_from_transport(*this);
+    NodeAccess::core(s.node).deliver_from_transport(*this);
   }
 }
 
