@@ -195,6 +195,15 @@ struct SharedPlannerOptions {
   PlannerCommon common() const { return {exclusion, robot_radius}; }
 };
 
+/// The planners of the process and those the .planners indexes of the search path offer.
+std::vector<std::string> known_planners() {
+  std::vector<std::string> known = GoalSelectorRegistry::instance().names();
+  for (const auto& [n, library] : PluginIndex("planners").entries()) {
+    if (std::find(known.begin(), known.end(), n) == known.end()) known.push_back(n);
+  }
+  return known;
+}
+
 /// The plugin registered as `name`, opening the library whose .planners index lists it when
 /// no library loaded so far provides it.
 PlannerResult<GoalSelectorPlugin> find_planner(const std::string& name) {
@@ -204,12 +213,8 @@ PlannerResult<GoalSelectorPlugin> find_planner(const std::string& name) {
     if (opened.error().code == PluginError::kLibraryLoad) {
       return fail(PlannerError::kUnknownPlanner, "planner '{}': {}", name, opened.error().message);
     }
-    std::vector<std::string> known = GoalSelectorRegistry::instance().names();
-    for (const auto& [n, lib] : index.entries()) {
-      if (std::find(known.begin(), known.end(), n) == known.end()) known.push_back(n);
-    }
     return fail(PlannerError::kUnknownPlanner, "unknown planner '{}' (known: {})", name,
-                fmt::join(known, ", "));
+                fmt::join(known_planners(), ", "));
   }
   auto p = GoalSelectorRegistry::instance().find(name);
   if (!p) {
@@ -377,7 +382,7 @@ ExplorationManagerNode::ExplorationManagerNode(const NodeOptions& options)
   timer_ = create_timer(from_seconds(tick_period_), [this] { tick(); });
   publish_status();
   logger().info("exploration with planner '{}' (known: {}); maps from {}", planner_name_,
-                fmt::join(GoalSelectorRegistry::instance().names(), ", "),
+                fmt::join(known_planners(), ", "),
                 use_angle_grid_ ? fmt::format("{} + {}", full_sub_->topic(), grid_sub_->topic())
                                 : flat_sub_->topic());
 }
@@ -402,10 +407,7 @@ bool ExplorationManagerNode::bind_options() {
                           [this](const options::OptionSet&) { rebuild_selector_ = true; });
   if (!planner_options_) return false;
   // A composition may carry the options of several planners and choose one by `planner`.
-  const PluginIndex index("planners");
-  std::vector<std::string> others = GoalSelectorRegistry::instance().names();
-  for (const auto& [name, library] : index.entries()) others.push_back(name);
-  for (const std::string& other : others) {
+  for (const std::string& other : known_planners()) {
     if (other == options_.planner) continue;
     for (const auto& o : parameters().take_overrides(other + ".")) {
       logger().debug("{}: {} is for planner '{}', not the chosen '{}'", o.source, o.name, other,
