@@ -93,12 +93,11 @@ class DetectorNode : public Node {
     // The detector is built once: its options are fixed. The tiling is read at every panorama
     // and may change at run time.
     const auto bound = vantage::bind(*this, "", Options::schema());
-    tiling_ =
-        vantage::bind<PanoramaTiling>(*this, "tiling", PanoramaTiling::schema(), PanoramaTiling{},
-                                      [this](const PanoramaTiling& t) {
-                                        logger().info("tiling: {} columns per tile, {} shared",
-                                                      t.tile_columns, t.overlap_columns);
-                                      });
+    tiling_ = vantage::bind(*this, "tiling", PanoramaTiling::schema(), PanoramaTiling{},
+                            [this](const PanoramaTiling& t) {
+                              logger().info("tiling: {} columns per tile, {} shared",
+                                            t.tile_columns, t.overlap_columns);
+                            });
     if (!bound || !tiling_) return;
     const Options o = bound->get();
     options_ = o.detector_options();

@@ -112,8 +112,8 @@ class FusionNode : public Node {
  public:
   explicit FusionNode(const NodeOptions& options) : Node("fusion", options) {
     const auto bound = vantage::bind(*this, "", Options::schema());
-    live_ = vantage::bind<LiveOptions>(
-        *this, "", LiveOptions::schema(), LiveOptions{}, [this](const LiveOptions&) {
+    live_ =
+        vantage::bind(*this, "", LiveOptions::schema(), LiveOptions{}, [this](const LiveOptions&) {
           logger().info("options changed: used from the next message");
         });
     if (!bound || !live_) return;
