@@ -5,4 +5,5 @@ vantage_test(vantage_sim_test
     laser_test.cpp
     camera_test.cpp
     simulation_test.cpp
+    options_test.cpp
   LIBS vantage::sim opencv_core opencv_imgcodecs)

@@ -2,7 +2,9 @@
 #include <cmath>
 #include <cstring>
 #include <limits>
+#include <numbers>
 
+#include <vantage/base/options.hpp>
 #include <vantage/sim/camera.hpp>
 
 #if defined(__SSE2__)
@@ -79,29 +81,42 @@ Rgb contrast_of(Rgb c) {
 
 }  // namespace
 
+const options::Schema<CameraOptions>& CameraOptions::schema() {
+  // The fields of view stay below 170 degrees (the model's limit), the largest double under it.
+  static const double kMaxFov = std::nextafter(170.0 * std::numbers::pi / 180.0, 0.0);
+  static const options::Schema<CameraOptions> schema = [] {
+    options::Schema<CameraOptions> s;
+    s.add("rate", &CameraOptions::rate, {1.0, 120.0}, "Hz", "Frames per second")
+        .add("width", &CameraOptions::width, {16, 4096}, "px", "Image width")
+        .add("height", &CameraOptions::height, {16, 4096}, "px", "Image height")
+        .add("hfov", &CameraOptions::hfov, {0.1, kMaxFov}, "rad", "Horizontal field of view")
+        .add("vfov", &CameraOptions::vfov, {0.1, kMaxFov}, "rad", "Vertical field of view")
+        .add("depth_min", &CameraOptions::depth_min, {0.05, 5.0}, "m", "Nearest depth")
+        .add("depth_max", &CameraOptions::depth_max, {0.1, 5.0}, "m",
+             "Farthest depth; beyond it depth is 0 (no return)")
+        .add("depth_noise_coefficient", &CameraOptions::depth_noise_coefficient, {0.0, 0.1},
+             "1/m", "Depth noise sigma = this * z^2")
+        .add("baseline", &CameraOptions::baseline, {0.01, 1.0}, "m",
+             "Projector-camera baseline of the disparity model")
+        .add("disparity_subpixels", &CameraOptions::disparity_subpixels, {0, 64}, "",
+             "Disparity quantisation: 1/this pixel (0 = none)")
+        .add("rgb_noise_stddev", &CameraOptions::rgb_noise_stddev, {0.0, 64.0}, "",
+             "Colour noise sigma (intensity levels 0-255)")
+        .add("ambient", &CameraOptions::ambient, {0.0, 1.0}, "",
+             "Share of light independent of the incidence angle")
+        .add("attenuation", &CameraOptions::attenuation, {0.0, 1.0}, "",
+             "Brightness falls as 1 / (1 + this * depth)")
+        .add("frame_id", &CameraOptions::frame_id, "Optical frame of the images");
+    return s;
+  }();
+  return schema;
+}
+
 SimResult<void> CameraOptions::validate() const {
-  constexpr double kMaxFov = 170.0 * std::numbers::pi / 180.0;
-  if (!(rate > 0.0 && rate <= 1000.0)) {
-    return fail(SimError::kOption, "camera.rate must be in (0, 1000] Hz, got {}", rate);
-  }
-  if (width < 16 || height < 16 || width > 4096 || height > 4096) {
-    return fail(SimError::kOption, "camera image size must be 16..4096 pixels, got {}x{}", width,
-                height);
-  }
-  if (!(hfov > 0.0 && hfov < kMaxFov && vfov > 0.0 && vfov < kMaxFov)) {
-    return fail(SimError::kOption, "camera fields of view must be in (0, 170) degrees");
-  }
-  if (!(depth_min > 0.0 && depth_min < depth_max && depth_max <= 5.0)) {
-    return fail(SimError::kOption, "camera needs 0 < depth_min < depth_max <= 5 m (got {}, {})",
-                depth_min, depth_max);
-  }
-  if (!(depth_noise_coefficient >= 0.0) || !(baseline > 0.0) || disparity_subpixels < 0 ||
-      !(rgb_noise_stddev >= 0.0)) {
-    return fail(SimError::kOption,
-                "camera noise settings must be >= 0 (baseline > 0, disparity_subpixels >= 0)");
-  }
-  if (!(ambient >= 0.0 && ambient <= 1.0) || !(attenuation >= 0.0)) {
-    return fail(SimError::kOption, "camera.ambient must be in [0, 1] and attenuation >= 0");
+  if (auto e = schema().check_fields(*this)) return fail(SimError::kOption, "camera.{}", *e);
+  if (!(depth_min < depth_max)) {
+    return fail(SimError::kOption, "camera needs depth_min < depth_max (got {}, {})", depth_min,
+                depth_max);
   }
   if (!(mount.z > 0.0)) {
     return fail(SimError::kOption, "camera.mount.z must be above the floor, got {}", mount.z);

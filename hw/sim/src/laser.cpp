@@ -1,33 +1,56 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <numbers>
 
+#include <vantage/base/options.hpp>
 #include <vantage/sim/laser.hpp>
 
 namespace vantage::sim {
 
+const options::Schema<LaserOptions>& LaserOptions::schema() {
+  constexpr double kPi = std::numbers::pi;
+  static const options::Schema<LaserOptions> schema = [] {
+    options::Schema<LaserOptions> s;
+    s.add("rate", &LaserOptions::rate, {1.0, 200.0}, "Hz", "Scans per second")
+        .add("beams", &LaserOptions::beams, {1, 100000}, "", "Beams of a scan")
+        .add("angle_min", &LaserOptions::angle_min, {-kPi, kPi}, "rad",
+             "Angle of the first beam, counter-clockwise from x")
+        .add("angle_increment", &LaserOptions::angle_increment, {1e-4, 0.5}, "rad",
+             "Angle between beams")
+        .add("range_min", &LaserOptions::range_min, {0.0, 100.0}, "m",
+             "Shortest range; closer returns are NaN")
+        .add("range_max", &LaserOptions::range_max, {0.1, 200.0}, "m",
+             "Longest range; no return within it is +inf")
+        .add("noise_stddev", &LaserOptions::noise_stddev, {0.0, 1.0}, "m",
+             "Range noise sigma up to far_range")
+        .add("far_noise_stddev", &LaserOptions::far_noise_stddev, {0.0, 1.0}, "m",
+             "Range noise sigma beyond far_range")
+        .add("far_range", &LaserOptions::far_range, {0.0, 200.0, true}, "m",
+             "Range where the far noise starts")
+        .add("noise_clamp", &LaserOptions::noise_clamp, {0.0, 10.0, true}, "",
+             "Range errors are clamped at this many sigma")
+        .add("scan_time", &LaserOptions::scan_time, {1e-3, 1.0}, "s",
+             "Seconds per mirror revolution (LaserScan scan_time)")
+        .add("frame_id", &LaserOptions::frame_id, "Frame of the scans");
+    return s;
+  }();
+  return schema;
+}
+
 SimResult<void> LaserOptions::validate() const {
-  if (!(rate > 0.0 && rate <= 1000.0)) {
-    return fail(SimError::kOption, "laser.rate must be in (0, 1000] Hz, got {}", rate);
-  }
-  if (beams < 1 || beams > 100000) {
-    return fail(SimError::kOption, "laser.beams must be in [1, 100000], got {}", beams);
-  }
-  if (!(angle_increment > 0.0) ||
-      !(angle_increment * (beams - 1) <= 2.0 * std::numbers::pi + 1e-9)) {
+  if (auto e = schema().check_fields(*this)) return fail(SimError::kOption, "laser.{}", *e);
+  if (!(angle_increment * (beams - 1) <= 2.0 * std::numbers::pi + 1e-9)) {
     return fail(SimError::kOption, "laser beams must cover at most 360 degrees");
   }
-  if (!(range_min >= 0.0 && range_min < range_max)) {
-    return fail(SimError::kOption, "laser needs 0 <= range_min < range_max (got {}, {})", range_min,
+  if (!(range_min < range_max)) {
+    return fail(SimError::kOption, "laser needs range_min < range_max (got {}, {})", range_min,
                 range_max);
   }
-  if (!(noise_stddev >= 0.0) || !(far_noise_stddev >= 0.0) || !(noise_clamp > 0.0) ||
-      !(far_range > 0.0)) {
-    return fail(SimError::kOption, "laser noise settings must be >= 0 (clamp, far_range > 0)");
-  }
-  if (!(scan_time > 0.0) || steps_per_revolution < beams) {
+  if (steps_per_revolution < beams) {
     return fail(SimError::kOption,
-                "laser.scan_time must be positive and steps_per_revolution >= beams");
+                "laser.steps_per_revolution ({}) must be at least the beams ({})",
+                steps_per_revolution, beams);
   }
   if (!(mount.z > 0.0)) {
     return fail(SimError::kOption, "laser.mount.z must be above the floor, got {}", mount.z);

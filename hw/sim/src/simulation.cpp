@@ -1,6 +1,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include <vantage/base/options.hpp>
 #include <vantage/sim/simulation.hpp>
 
 #include "noise.hpp"
@@ -17,11 +18,27 @@ double approach(double current, double target, double max_change) {
 
 }  // namespace
 
+const options::Schema<SimulationOptions>& SimulationOptions::schema() {
+  static const options::Schema<SimulationOptions> schema = [] {
+    options::Schema<SimulationOptions> s;
+    s.add("start_clearance", &SimulationOptions::start_clearance, {0.01, 10.0}, "m",
+          "Clearance of a start pose drawn from the seed when the world names none")
+        .nest("drive", &SimulationOptions::drive, DriveOptions::schema())
+        .nest("odometry", &SimulationOptions::odometry, OdometryOptions::schema())
+        .nest("laser", &SimulationOptions::laser, LaserOptions::schema())
+        .nest("camera", &SimulationOptions::camera, CameraOptions::schema());
+    return s;
+  }();
+  return schema;
+}
+
 SimResult<void> SimulationOptions::validate() const {
+  // The parts first: their messages name their options with the part ("camera.width").
   if (auto r = drive.validate(); !r) return r;
   if (auto r = odometry.validate(); !r) return r;
   if (auto r = laser.validate(); !r) return r;
   if (auto r = camera.validate(); !r) return r;
+  if (auto e = schema().check_fields(*this)) return fail(SimError::kOption, "{}", *e);
   if (!(start_clearance >= drive.radius)) {
     return fail(SimError::kOption,
                 "start_clearance ({} m) must be at least the robot radius ({} m)", start_clearance,

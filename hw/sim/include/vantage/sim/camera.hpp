@@ -24,6 +24,7 @@
 #include <opencv2/core.hpp>
 
 #include <vantage/base/camera_model.hpp>
+#include <vantage/base/options_fwd.hpp>
 #include <vantage/base/pose2.hpp>
 #include <vantage/sim/error.hpp>
 #include <vantage/sim/mount.hpp>
@@ -48,6 +49,8 @@ struct CameraOptions {
   SensorMount mount{0.10, 0.0, 0.45, 0.0};
   std::string frame_id = "camera_rgb_optical_frame";
 
+  /// Every option but mount (a SensorMount, no parameter type).
+  static const options::Schema<CameraOptions>& schema();
   SimResult<void> validate() const;
 };
 

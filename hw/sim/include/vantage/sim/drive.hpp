@@ -8,6 +8,7 @@
 #include <chrono>
 #include <cstdint>
 
+#include <vantage/base/options_fwd.hpp>
 #include <vantage/base/pose2.hpp>
 #include <vantage/base/time.hpp>
 #include <vantage/sim/error.hpp>
@@ -31,6 +32,8 @@ struct DriveOptions {
   Duration command_timeout = std::chrono::milliseconds(500);
   double physics_rate = 200.0;  ///< Hz; velocities are constant within a physics step
 
+  /// The options as the component exposes them ("radius", "cmd_vel_timeout", ...), with ranges.
+  static const options::Schema<DriveOptions>& schema();
   SimResult<void> validate() const;
 };
 
@@ -49,6 +52,7 @@ struct OdometryOptions {
   /// poses and its objects directly comparable with the world's ground truth.
   bool start_at_world_pose = false;
 
+  static const options::Schema<OdometryOptions>& schema();
   SimResult<void> validate() const;
 };
 

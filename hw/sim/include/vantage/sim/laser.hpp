@@ -10,6 +10,7 @@
 #include <random>
 #include <string>
 
+#include <vantage/base/options_fwd.hpp>
 #include <vantage/base/planar_scan.hpp>
 #include <vantage/base/pose2.hpp>
 #include <vantage/sim/error.hpp>
@@ -34,6 +35,8 @@ struct LaserOptions {
   SensorMount mount{0.05, 0.0, 0.20, 0.0};
   std::string frame_id = "laser";
 
+  /// Every option but steps_per_revolution and mount (a SensorMount, no parameter type).
+  static const options::Schema<LaserOptions>& schema();
   SimResult<void> validate() const;
 };
 

@@ -14,6 +14,7 @@
 #include <cstdint>
 #include <vector>
 
+#include <vantage/base/options_fwd.hpp>
 #include <vantage/base/planar_scan.hpp>
 #include <vantage/base/pose2.hpp>
 #include <vantage/base/time.hpp>
@@ -33,6 +34,9 @@ struct SimulationOptions {
   /// Clearance (metres) of a start pose drawn from the seed when the world names none.
   double start_clearance = 0.35;
 
+  /// start_clearance and the parts' options under "drive.", "odometry.", "laser.", "camera.";
+  /// not the seed (any 64-bit number, wider than an integer parameter).
+  static const options::Schema<SimulationOptions>& schema();
   SimResult<void> validate() const;
 };
 
