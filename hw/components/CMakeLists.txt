@@ -1,11 +1,13 @@
+# vantage_hw_messages: the messages of the simulated robot (a library, see messages/).
+add_subdirectory(messages)
+
 # vantage_hw_components: the simulated robot (vantage::sim) as a component, vantage::hw::SimWorld.
 # The shipped worlds are found in ${PROJECT_SOURCE_DIR}/config/worlds unless the environment
 # variable VANTAGE_CONFIG_DIR names another config folder.
 vantage_component_library(vantage_hw_components
   SOURCES
     sim_world_component.cpp
-    sim_world_messages.cpp
   CLASSES vantage::hw::SimWorld
-  LIBS vantage::sim vantage::convert vantage::tf)
+  LIBS vantage::hw_messages vantage::sim vantage::convert vantage::tf)
 target_compile_definitions(vantage_hw_components PRIVATE
   VANTAGE_CONFIG_DIR="${PROJECT_SOURCE_DIR}/config")

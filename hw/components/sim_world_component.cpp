@@ -35,11 +35,11 @@
 #include <vantage/convert/geometry.hpp>
 #include <vantage/convert/image.hpp>
 #include <vantage/convert/laser_scan.hpp>
+#include <vantage/hw/sim_world_messages.hpp>
 #include <vantage/sim/simulation.hpp>
 #include <vantage/sim/world_catalog.hpp>
 #include <vantage/tf/transform_broadcaster.hpp>
 
-#include "sim_world_messages.hpp"
 #include <geometry_msgs/msg/twist.hpp>
 #include <nav_msgs/msg/odometry.hpp>
 #include <sensor_msgs/msg/camera_info.hpp>

@@ -26,6 +26,7 @@ vantage_test(vantage_perception_components_test
     vantage::convert_perception
     vantage::perception_panorama
     vantage::sim
+    vantage::hw_messages
     opencv_imgproc
   TIMEOUT 120)
 # The tests load the plugin by class name, as a container does.

@@ -8,8 +8,8 @@
 #include <gtest/gtest.h>
 
 #include <vantage/component_loader.hpp>
-#include <vantage/convert/geometry.hpp>
 #include <vantage/convert/panorama.hpp>
+#include <vantage/hw/sim_world_messages.hpp>
 #include <vantage/sim/camera.hpp>
 
 namespace vantage::perception::testing {
@@ -29,43 +29,6 @@ std::unique_ptr<Node> construct(const std::string& class_name,
   EXPECT_TRUE(factory) << (factory ? "" : factory.error().message);
   if (!factory) return nullptr;
   return (*factory)(node_options(context, parameters));
-}
-
-// The ground truth of one frame as the simulator component publishes it: boxes in camera
-// pixels, the object's world box (centre at mid height, full size, yaw).
-vantage_msgs::msg::ObjectsInView ground_truth_message(const sim::World& world,
-                                                      const sim::RgbdImage& image, Time stamp,
-                                                      const std::string& frame) {
-  vantage_msgs::msg::ObjectsInView m;
-  m.header().stamp(convert::to_time_msg(stamp));
-  m.header().frame_id(frame);
-  for (const sim::ObjectView& v : image.objects) {
-    const sim::SimObject& o = world.objects().at(static_cast<std::size_t>(v.object));
-    vantage_msgs::msg::ObjectInView out;
-    out.id(v.name);
-    out.class_name(v.object_class);
-    out.visible_x(v.bbox.x);
-    out.visible_y(v.bbox.y);
-    out.visible_width(v.bbox.width);
-    out.visible_height(v.bbox.height);
-    out.full_x(v.full_bbox.x);
-    out.full_y(v.full_bbox.y);
-    out.full_width(v.full_bbox.width);
-    out.full_height(v.full_bbox.height);
-    out.pixel_area(v.pixel_area);
-    out.unoccluded_fraction(v.visible_fraction);
-    out.distance(v.distance);
-    out.view_angle(v.viewing_angle ? *v.viewing_angle : std::numeric_limits<double>::quiet_NaN());
-    out.center_x(o.pose.x);
-    out.center_y(o.pose.y);
-    out.center_z(o.z + 0.5 * o.height);
-    out.yaw(o.pose.yaw);
-    out.size_x(o.size_x);
-    out.size_y(o.size_y);
-    out.size_z(o.height);
-    m.objects().push_back(std::move(out));
-  }
-  return m;
 }
 
 }  // namespace
@@ -180,7 +143,7 @@ RenderedPanorama render_panorama(const sim::World& world, const Pose2& base, Tim
     auto added = builder->add_frame(frame);
     EXPECT_TRUE(added) << (added ? "" : added.error().message);
     out.ground_truth.push_back(
-        ground_truth_message(world, image, stamp, camera->options().frame_id));
+        hw::objects_in_view_message(world, image.objects, stamp, camera->options().frame_id));
   }
   auto panorama = builder->finish();
   EXPECT_TRUE(panorama) << (panorama ? "" : panorama.error().message);

@@ -1,5 +1,6 @@
-#include "sim_world_messages.hpp"
+#include <vantage/hw/sim_world_messages.hpp>
 
+#include <array>
 #include <cmath>
 #include <limits>
 

@@ -1,7 +1,9 @@
 #pragma once
-// Messages of the simulated robot, built from vantage::sim samples. Stamps are given (the
-// component adds its time offset); frames are the component's parameters.
+// Messages of the simulated robot, built from vantage::sim samples: what SimWorld publishes,
+// for the component and for tests that stand in for it. Stamps are given (the component adds
+// its time offset); frames are the component's parameters. Target vantage::hw_messages.
 
+#include <cstdint>
 #include <string>
 #include <vector>
 
