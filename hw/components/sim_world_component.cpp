@@ -27,15 +27,17 @@
 #include <numbers>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
-#include <fmt/format.h>
 
+#include <vantage/base/options.hpp>
 #include <vantage/component.hpp>
 #include <vantage/convert/geometry.hpp>
 #include <vantage/convert/image.hpp>
 #include <vantage/convert/laser_scan.hpp>
 #include <vantage/hw/sim_world_messages.hpp>
+#include <vantage/option_binding.hpp>
 #include <vantage/sim/simulation.hpp>
 #include <vantage/sim/world_catalog.hpp>
 #include <vantage/tf/transform_broadcaster.hpp>
@@ -66,36 +68,149 @@ struct Frames {
   MountFrames mount;
 };
 
+std::vector<double> mount_list(const sim::SensorMount& m) { return {m.x, m.y, m.z, m.yaw}; }
+
+/// [x, y, z, yaw] of a sensor on base_link.
+sim::SimResult<sim::SensorMount> mount_of(const std::string& name, const std::vector<double>& v) {
+  if (v.size() != 4 || !std::isfinite(v[0]) || !std::isfinite(v[1]) || !std::isfinite(v[2]) ||
+      !std::isfinite(v[3])) {
+    return vantage::fail(sim::SimError::kOption,
+                     "{} must be [x, y, z, yaw] (4 finite numbers: metres, radians), got {} values",
+                     name, v.size());
+  }
+  return sim::SensorMount{v[0], v[1], v[2], v[3]};
+}
+
+double last_beam_angle(const sim::LaserOptions& l) {
+  return l.angle_min + (l.beams - 1) * l.angle_increment;
+}
+
+/// The component's parameters: the simulator's options (vantage::sim, names as in its schema
+/// but for laser.beams, which follows from the fan laser.angle_min .. laser.angle_max) and the
+/// world, the seed, the frames and the sensor mounts. All read-only.
+struct Options {
+  std::string world = "perch_office";
+  int trial = 1;
+  std::string world_frame = Frames{}.world;
+  std::string odom_frame = Frames{}.odom;
+  std::string base_frame = MountFrames{}.base;
+  bool publish_tf = true;
+  sim::SimulationOptions simulation;
+  double laser_angle_max = last_beam_angle(sim::LaserOptions{});
+  std::vector<double> laser_mount = mount_list(sim::LaserOptions{}.mount);
+  std::vector<double> camera_mount = mount_list(sim::CameraOptions{}.mount);
+  std::string camera_link_frame = MountFrames{}.camera_link;
+
+  static const options::Schema<Options>& schema();
+
+  /// The simulator's options: the laser fan and the mounts applied, checked as a whole.
+  sim::SimResult<sim::SimulationOptions> simulation_options() const {
+    for (const auto& [name, value] :
+         {std::pair{"world", &world}, std::pair{"world_frame", &world_frame},
+          std::pair{"odom_frame", &odom_frame}, std::pair{"base_frame", &base_frame},
+          std::pair{"camera.link_frame", &camera_link_frame}}) {
+      if (value->empty()) {
+        return vantage::fail(sim::SimError::kOption, "{} must not be empty", name);
+      }
+    }
+    sim::SimulationOptions o = simulation;
+    auto laser = mount_of("laser.mount", laser_mount);
+    if (!laser) return std::unexpected(laser.error());
+    auto camera = mount_of("camera.mount", camera_mount);
+    if (!camera) return std::unexpected(camera.error());
+    o.laser.mount = *laser;
+    o.camera.mount = *camera;
+    sim::LaserOptions& l = o.laser;
+    if (!(laser_angle_max > l.angle_min)) {
+      return vantage::fail(sim::SimError::kOption,
+                       "laser.angle_max ({}) must exceed laser.angle_min ({})", laser_angle_max,
+                       l.angle_min);
+    }
+    const double steps = (laser_angle_max - l.angle_min) / l.angle_increment;
+    if (std::abs(steps - std::round(steps)) > 1e-3) {
+      return vantage::fail(sim::SimError::kOption,
+                       "laser.angle_max - laser.angle_min ({} rad) must be a whole number of "
+                       "laser.angle_increment ({} rad)",
+                       laser_angle_max - l.angle_min, l.angle_increment);
+    }
+    l.beams = static_cast<int>(std::lround(steps)) + 1;
+    if (auto r = o.validate(); !r) return std::unexpected(r.error());
+    return o;
+  }
+};
+
+const options::Schema<Options>& Options::schema() {
+  static const options::Schema<Options> schema = [] {
+    const double pi = std::numbers::pi;
+    options::Schema<Options> s;
+    s.add("world", &Options::world,
+          "A world shipped in config/worlds (perch_office, aws_small_house, intel_lab, aces) or "
+          "the path of a world folder (with a '/')")
+        .add("trial", &Options::trial, {1, 1000}, "",
+             "Object placement of the world (trial number, 1-based)")
+        .add_integer<std::uint64_t>(
+            "seed", [](auto& o) -> auto& { return o.simulation.seed; },
+            {0, std::numeric_limits<std::int64_t>::max()}, "",
+            "Seed of every random stream (noise, start pose): same seed, same messages")
+        .add("world_frame", &Options::world_frame,
+             "Frame of the world map: parent of the ground truth and the objects")
+        .add("odom_frame", &Options::odom_frame, "Odometry frame (parent of base_link)")
+        .add("base_frame", &Options::base_frame, "Frame of the robot base")
+        .add("publish_tf", &Options::publish_tf, "Broadcast odom -> base_link on /tf")
+        .nest("", &Options::simulation, sim::SimulationOptions::schema())
+        .without("laser.beams")
+        .add("laser.angle_max", &Options::laser_angle_max, {-pi, pi}, "rad",
+             "Angle of the last beam")
+        .add("laser.mount", &Options::laser_mount, "m, rad", "Laser on base_link: [x, y, z, yaw]")
+        .add("camera.mount", &Options::camera_mount, "m, rad",
+             "Camera on base_link: [x, y, z, yaw]")
+        .add("camera.link_frame", &Options::camera_link_frame,
+             "Camera body frame (x forward), parent of camera.frame_id")
+        .check_with([](const Options& o) -> std::optional<std::string> {
+          auto r = o.simulation_options();
+          if (!r) return r.error().message;
+          return std::nullopt;
+        });
+    return s;
+  }();
+  return schema;
+}
+
 }  // namespace
 
 class SimWorld : public Node {
  public:
   explicit SimWorld(const NodeOptions& options) : Node("sim_world", options) {
-    sim::SimulationOptions sim_options;
-    std::string world_name;
-    int trial = 1;
-    if (!declare_options(sim_options, world_name, trial)) return;
-    if (auto r = sim_options.validate(); !r) {
-      report_configuration_error(r.error().message);
+    const auto bound = vantage::bind(*this, "", Options::schema());
+    if (!bound) return;
+    const Options o = bound->get();
+    auto sim_options = o.simulation_options();
+    if (!sim_options) {  // the binder has checked them: not expected
+      report_configuration_error(sim_options.error().message);
       return;
     }
-    auto folder = sim::find_world(world_name, shipped_worlds_folder());
+    frames_.world = o.world_frame;
+    frames_.odom = o.odom_frame;
+    frames_.mount = {o.base_frame, sim_options->laser.frame_id, o.camera_link_frame,
+                     sim_options->camera.frame_id};
+    publish_tf_ = o.publish_tf;
+    auto folder = sim::find_world(o.world, shipped_worlds_folder());
     if (!folder) {
       report_configuration_error("world: " + folder.error().message);
       return;
     }
-    auto world = sim::World::load(*folder, trial);
+    auto world = sim::World::load(*folder, o.trial);
     if (!world) {
       report_configuration_error(world.error().message);
       return;
     }
-    auto simulation = sim::Simulation::create(std::move(*world), sim_options);
+    auto simulation = sim::Simulation::create(std::move(*world), *sim_options);
     if (!simulation) {
       report_configuration_error(simulation.error().message);
       return;
     }
     sim_.emplace(std::move(*simulation));
-    start_publishing(sim_options.drive.physics_rate);
+    start_publishing(sim_options->drive.physics_rate);
     const sim::World& w = sim_->world();
     const Pose2 start = sim_->start_pose();
     logger().info("world '{}' ({}), trial {} of {}: {} objects; robot at ({:.2f}, {:.2f}, {:.2f})",
@@ -104,185 +219,6 @@ class SimWorld : public Node {
   }
 
  private:
-  // ------------------------------------------------------------------------------------------
-  // Parameters
-
-  double real(const std::string& name, double value, double from, double to,
-              const std::string& description) {
-    ParameterDescriptor d;
-    d.description = description;
-    d.read_only = true;
-    d.floating_point_range = FloatingPointRange{from, to, 0.0};
-    return declare_parameter<double>(name, value, d);
-  }
-  std::int64_t integer(const std::string& name, std::int64_t value, std::int64_t from,
-                       std::int64_t to, const std::string& description) {
-    ParameterDescriptor d;
-    d.description = description;
-    d.read_only = true;
-    d.integer_range = IntegerRange{from, to, 0};
-    return declare_parameter<std::int64_t>(name, value, d);
-  }
-  std::string text(const std::string& name, const std::string& value,
-                   const std::string& description) {
-    ParameterDescriptor d;
-    d.description = description;
-    d.read_only = true;
-    const std::string v = declare_parameter<std::string>(name, value, d);
-    if (v.empty()) report_configuration_error(name + " must not be empty");
-    return v;
-  }
-  bool flag(const std::string& name, bool value, const std::string& description) {
-    ParameterDescriptor d;
-    d.description = description;
-    d.read_only = true;
-    return declare_parameter<bool>(name, value, d);
-  }
-  /// [x, y, z, yaw] of a sensor on base_link.
-  sim::SensorMount mount(const std::string& name, const sim::SensorMount& value,
-                         const std::string& description) {
-    ParameterDescriptor d;
-    d.description = description;
-    d.read_only = true;
-    const auto v = declare_parameter<std::vector<double>>(
-        name, std::vector<double>{value.x, value.y, value.z, value.yaw}, d);
-    if (v.size() != 4 || !std::isfinite(v[0]) || !std::isfinite(v[1]) || !std::isfinite(v[2]) ||
-        !std::isfinite(v[3])) {
-      report_configuration_error(fmt::format(
-          "{} must be [x, y, z, yaw] (4 finite numbers: metres, radians), got {} values", name,
-          v.size()));
-      return value;
-    }
-    return {v[0], v[1], v[2], v[3]};
-  }
-
-  /// Declares every parameter; false when the configuration is already known to be unusable.
-  bool declare_options(sim::SimulationOptions& o, std::string& world_name, int& trial) {
-    world_name = text("world", "perch_office",
-                      "A world shipped in config/worlds (perch_office, aws_small_house, "
-                      "intel_lab, aces) or the path of a world folder (with a '/')");
-    trial = static_cast<int>(
-        integer("trial", 1, 1, 1000, "Object placement of the world (trial number, 1-based)"));
-    o.seed = static_cast<std::uint64_t>(
-        integer("seed", 1, 0, std::numeric_limits<std::int64_t>::max(),
-                "Seed of every random stream (noise, start pose): same seed, same messages"));
-    o.start_clearance = real("start_clearance", o.start_clearance, 0.01, 10.0,
-                             "Clearance (m) of a start pose drawn from the seed when the world "
-                             "names none");
-    frames_.world = text("world_frame", frames_.world,
-                         "Frame of the world map: parent of the ground truth and the objects");
-    frames_.odom = text("odom_frame", frames_.odom, "Odometry frame (parent of base_link)");
-    frames_.mount.base = text("base_frame", frames_.mount.base, "Frame of the robot base");
-    publish_tf_ = flag("publish_tf", true, "Broadcast odom -> base_link on /tf");
-
-    sim::DriveOptions& d = o.drive;
-    d.radius = real("drive.radius", d.radius, 0.01, 2.0, "Robot disc radius (m)");
-    d.body_height = real("drive.body_height", d.body_height, 0.01, 5.0,
-                         "Objects whose base is below this height (m) collide with the robot");
-    d.max_linear_speed =
-        real("drive.max_linear_speed", d.max_linear_speed, 0.01, 10.0, "Speed limit (m/s)");
-    d.max_angular_speed =
-        real("drive.max_angular_speed", d.max_angular_speed, 0.01, 20.0, "Turn rate limit (rad/s)");
-    d.max_linear_acceleration = real("drive.max_linear_acceleration", d.max_linear_acceleration,
-                                     0.01, 50.0, "Acceleration and braking limit (m/s^2)");
-    d.max_angular_acceleration = real("drive.max_angular_acceleration", d.max_angular_acceleration,
-                                      0.01, 100.0, "Angular acceleration limit (rad/s^2)");
-    d.command_timeout =
-        from_seconds(real("drive.cmd_vel_timeout", to_seconds(d.command_timeout), 0.01, 60.0,
-                          "Seconds without a cmd_vel after which the robot "
-                          "brakes to a stop"));
-    d.physics_rate = real("drive.physics_rate", d.physics_rate, 10.0, 10000.0,
-                          "Physics steps per second; also the rate of the component's timer");
-
-    sim::OdometryOptions& n = o.odometry;
-    n.rate = real("odometry.rate", n.rate, 1.0, 1000.0, "Odometry messages per second (Hz)");
-    n.linear_noise = real("odometry.linear_noise", n.linear_noise, 0.0, 1.0,
-                          "Drift of the travelled distance, m per sqrt(m)");
-    n.angular_noise = real("odometry.angular_noise", n.angular_noise, 0.0, 1.0,
-                           "Drift of the turned angle, rad per sqrt(rad)");
-    n.angular_per_linear_noise =
-        real("odometry.angular_per_linear_noise", n.angular_per_linear_noise, 0.0, 1.0,
-             "Heading drift per travelled distance, rad per sqrt(m)");
-    n.start_at_world_pose =
-        flag("odometry.start_at_world_pose", n.start_at_world_pose,
-             "Start the odom frame at the start pose in the world frame (a map made from it is "
-             "then in world coordinates, for evaluation) instead of at the robot");
-
-    sim::LaserOptions& l = o.laser;
-    const double pi = std::numbers::pi;
-    l.rate = real("laser.rate", l.rate, 1.0, 200.0, "Scans per second (Hz)");
-    const double angle_min = real("laser.angle_min", l.angle_min, -pi, pi,
-                                  "Angle of the first beam (rad, counter-clockwise from x)");
-    const double angle_max =
-        real("laser.angle_max", l.angle_min + (l.beams - 1) * l.angle_increment, -pi, pi,
-             "Angle of the last beam (rad)");
-    l.angle_increment =
-        real("laser.angle_increment", l.angle_increment, 1e-4, 0.5, "Angle between beams (rad)");
-    l.range_min = real("laser.range_min", l.range_min, 0.0, 100.0,
-                       "Shortest range (m); closer returns are NaN");
-    l.range_max = real("laser.range_max", l.range_max, 0.1, 200.0,
-                       "Longest range (m); no return within it is +inf");
-    l.noise_stddev = real("laser.noise_stddev", l.noise_stddev, 0.0, 1.0,
-                          "Range noise sigma (m) up to laser.far_range");
-    l.far_noise_stddev = real("laser.far_noise_stddev", l.far_noise_stddev, 0.0, 1.0,
-                              "Range noise sigma (m) beyond laser.far_range");
-    l.far_range =
-        real("laser.far_range", l.far_range, 0.0, 200.0, "Range (m) where the far noise starts");
-    l.noise_clamp = real("laser.noise_clamp", l.noise_clamp, 0.0, 10.0,
-                         "Range errors are clamped at this many sigma");
-    l.scan_time = real("laser.scan_time", l.scan_time, 1e-3, 1.0,
-                       "Seconds per mirror revolution (LaserScan scan_time)");
-    l.mount = mount("laser.mount", l.mount, "Laser on base_link: [x, y, z, yaw] (m, rad)");
-    l.frame_id = text("laser.frame_id", l.frame_id, "Frame of the scans");
-    frames_.mount.laser = l.frame_id;
-    bool usable = true;
-    if (!(angle_max > angle_min)) {
-      report_configuration_error(fmt::format(
-          "laser.angle_max ({}) must exceed laser.angle_min ({})", angle_max, angle_min));
-      usable = false;
-    } else {
-      const double steps = (angle_max - angle_min) / l.angle_increment;
-      if (std::abs(steps - std::round(steps)) > 1e-3) {
-        report_configuration_error(
-            fmt::format("laser.angle_max - laser.angle_min ({} rad) must be a whole number of "
-                        "laser.angle_increment ({} rad)",
-                        angle_max - angle_min, l.angle_increment));
-        usable = false;
-      }
-      l.angle_min = angle_min;
-      l.beams = static_cast<int>(std::lround(steps)) + 1;
-    }
-
-    sim::CameraOptions& c = o.camera;
-    c.rate = real("camera.rate", c.rate, 1.0, 120.0, "Frames per second (Hz)");
-    c.width = static_cast<int>(integer("camera.width", c.width, 16, 4096, "Image width (px)"));
-    c.height = static_cast<int>(integer("camera.height", c.height, 16, 4096, "Image height (px)"));
-    c.hfov = real("camera.hfov", c.hfov, 0.1, 3.0, "Horizontal field of view (rad)");
-    c.vfov = real("camera.vfov", c.vfov, 0.1, 3.0, "Vertical field of view (rad)");
-    c.depth_min = real("camera.depth_min", c.depth_min, 0.05, 5.0, "Nearest depth (m)");
-    c.depth_max = real("camera.depth_max", c.depth_max, 0.1, 5.0,
-                       "Farthest depth (m); beyond it depth is 0 (no return)");
-    c.depth_noise_coefficient = real("camera.depth_noise_coefficient", c.depth_noise_coefficient,
-                                     0.0, 0.1, "Depth noise sigma = this * z^2 (1/m)");
-    c.baseline = real("camera.baseline", c.baseline, 0.01, 1.0,
-                      "Projector-camera baseline (m) of the disparity model");
-    c.disparity_subpixels =
-        static_cast<int>(integer("camera.disparity_subpixels", c.disparity_subpixels, 0, 64,
-                                 "Disparity quantisation: 1/this pixel (0 = none)"));
-    c.rgb_noise_stddev = real("camera.rgb_noise_stddev", c.rgb_noise_stddev, 0.0, 64.0,
-                              "Colour noise sigma (intensity levels 0-255)");
-    c.ambient = real("camera.ambient", c.ambient, 0.0, 1.0,
-                     "Share of light independent of the incidence angle");
-    c.attenuation = real("camera.attenuation", c.attenuation, 0.0, 1.0,
-                         "Brightness falls as 1 / (1 + this * depth)");
-    c.mount = mount("camera.mount", c.mount, "Camera on base_link: [x, y, z, yaw] (m, rad)");
-    c.frame_id = text("camera.frame_id", c.frame_id, "Optical frame of the images");
-    frames_.mount.camera_optical = c.frame_id;
-    frames_.mount.camera_link = text("camera.link_frame", frames_.mount.camera_link,
-                                     "Camera body frame (x forward), parent of camera.frame_id");
-    return usable && configuration_errors().empty();
-  }
-
   // ------------------------------------------------------------------------------------------
   // Topics
 

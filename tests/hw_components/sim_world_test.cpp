@@ -11,6 +11,7 @@
 #include <functional>
 #include <map>
 #include <memory>
+#include <numbers>
 #include <string>
 #include <tuple>
 #include <vector>
@@ -556,6 +557,90 @@ TEST(SimWorldConfigTest, InconsistentOptionsAreRejectedByTheLibraryCheck) {
   Rig rig({param("drive.radius", 0.5), param("start_clearance", 0.3)});
   ASSERT_FALSE(rig.loaded());
   EXPECT_NE(rig.error().find("start_clearance"), std::string::npos) << rig.error();
+}
+
+TEST(SimWorldConfigTest, EmptyFrameIsRejected) {
+  Rig rig({param("odom_frame", "")});
+  ASSERT_FALSE(rig.loaded());
+  EXPECT_NE(rig.error().find("odom_frame must not be empty"), std::string::npos) << rig.error();
+  Rig laser({param("laser.frame_id", "")});
+  ASSERT_FALSE(laser.loaded());
+  EXPECT_NE(laser.error().find("laser.frame_id must not be empty"), std::string::npos)
+      << laser.error();
+}
+
+TEST(SimWorldConfigTest, ParametersKeepTheirNamesTypesAndDefaultsAndAreReadOnly) {
+  constexpr double kPi = std::numbers::pi;
+  const std::map<std::string, ParameterValue> expected = {
+      {"world", "perch_office"},
+      {"trial", 1},
+      {"seed", 1},
+      {"start_clearance", 0.35},
+      {"world_frame", "map"},
+      {"odom_frame", "odom"},
+      {"base_frame", "base_link"},
+      {"publish_tf", true},
+      {"drive.radius", 0.2},
+      {"drive.body_height", 0.5},
+      {"drive.max_linear_speed", 0.5},
+      {"drive.max_angular_speed", 1.5},
+      {"drive.max_linear_acceleration", 1.0},
+      {"drive.max_angular_acceleration", 3.0},
+      {"drive.cmd_vel_timeout", 0.5},
+      {"drive.physics_rate", 200.0},
+      {"odometry.rate", 50.0},
+      {"odometry.linear_noise", 0.01},
+      {"odometry.angular_noise", 0.02},
+      {"odometry.angular_per_linear_noise", 0.01},
+      {"odometry.start_at_world_pose", false},
+      {"laser.rate", 40.0},
+      {"laser.angle_min", -0.75 * kPi},
+      {"laser.angle_max", -0.75 * kPi + 1080 * (2.0 * kPi / 1440)},
+      {"laser.angle_increment", 2.0 * kPi / 1440},
+      {"laser.range_min", 0.023},
+      {"laser.range_max", 30.0},
+      {"laser.noise_stddev", 0.010},
+      {"laser.far_noise_stddev", 0.0167},
+      {"laser.far_range", 10.0},
+      {"laser.noise_clamp", 3.0},
+      {"laser.scan_time", 0.025},
+      {"laser.mount", std::vector<double>{0.05, 0.0, 0.20, 0.0}},
+      {"laser.frame_id", "laser"},
+      {"camera.rate", 30.0},
+      {"camera.width", 640},
+      {"camera.height", 480},
+      {"camera.hfov", 58.0 * kPi / 180.0},
+      {"camera.vfov", 45.0 * kPi / 180.0},
+      {"camera.depth_min", 0.8},
+      {"camera.depth_max", 3.5},
+      {"camera.depth_noise_coefficient", 1.5e-3},
+      {"camera.baseline", 0.075},
+      {"camera.disparity_subpixels", 8},
+      {"camera.rgb_noise_stddev", 2.0},
+      {"camera.ambient", 0.45},
+      {"camera.attenuation", 0.04},
+      {"camera.mount", std::vector<double>{0.10, 0.0, 0.45, 0.0}},
+      {"camera.frame_id", "camera_rgb_optical_frame"},
+      {"camera.link_frame", "camera_link"},
+  };
+  Rig rig({});
+  ASSERT_TRUE(rig.loaded()) << rig.error();
+  const ParameterStore& store = rig.sim().parameters();
+  for (const auto& [name, value] : expected) {
+    const auto actual = store.get(name);
+    ASSERT_TRUE(actual) << name;
+    EXPECT_EQ(*actual, value) << name << ": " << actual->to_string();
+    EXPECT_TRUE(store.describe(name)->read_only) << name;
+  }
+  for (const std::string& name : store.names()) {
+    if (name != "use_sim_time") {
+      EXPECT_TRUE(expected.contains(name)) << name;
+    }
+  }
+  // Ranges as before (the accelerations have no upper bound now).
+  EXPECT_EQ(store.describe("camera.width")->integer_range->to, 4096);
+  EXPECT_EQ(store.describe("laser.rate")->floating_point_range->to, 200.0);
+  EXPECT_EQ(store.describe("drive.radius")->floating_point_range->from, 0.01);
 }
 
 TEST(SimWorldConfigTest, UnknownParameterIsRejected) {
