@@ -3,28 +3,42 @@
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include <vantage/base/options.hpp>
 #include <vantage/planner/costmap.hpp>
 
 namespace vantage::planner {
 
+const options::Schema<CostmapOptions>& CostmapOptions::schema() {
+  static const options::Schema<CostmapOptions> schema = [] {
+    options::Schema<CostmapOptions> s;
+    s.add("free_threshold", &CostmapOptions::free_threshold, {0, 100}, "%",
+          "Map values 0..this are free")
+        .add("occupied_threshold", &CostmapOptions::occupied_threshold, {0, 100}, "%",
+             "Map values this..100 are obstacles")
+        .add("robot_radius", &CostmapOptions::robot_radius, {0.0, 5.0}, "m",
+             "Radius of the robot's disc")
+        .add("inflation_radius", &CostmapOptions::inflation_radius, {0.0, 20.0}, "m",
+             "Distance from an obstacle at which the inflation cost reaches 0")
+        .add("cost_scaling", &CostmapOptions::cost_scaling, {0.0, 1000.0}, "1/m",
+             "Decay of the inflation cost");
+    return s;
+  }();
+  return schema;
+}
+
 PlannerResult<void> CostmapOptions::validate() const {
-  if (free_threshold < 0 || occupied_threshold > 100 || free_threshold >= occupied_threshold) {
+  if (auto e = schema().check_fields(*this)) {
+    return fail(PlannerError::kInvalidOptions, "costmap.{}", *e);
+  }
+  if (free_threshold >= occupied_threshold) {
     return fail(PlannerError::kInvalidOptions,
-                "costmap: need 0 <= free_threshold < occupied_threshold <= 100, got {} and {}",
+                "costmap: need free_threshold < occupied_threshold, got {} and {}",
                 free_threshold, occupied_threshold);
   }
-  if (!(robot_radius >= 0.0 && robot_radius <= 5.0)) {
-    return fail(PlannerError::kInvalidOptions, "costmap.robot_radius must be in [0, 5] m, got {}",
-                robot_radius);
-  }
-  if (!(inflation_radius >= robot_radius && inflation_radius <= 20.0)) {
+  if (!(inflation_radius >= robot_radius)) {
     return fail(PlannerError::kInvalidOptions,
-                "costmap.inflation_radius must be in [robot_radius, 20] m, got {}",
-                inflation_radius);
-  }
-  if (!(cost_scaling >= 0.0 && cost_scaling <= 1000.0)) {
-    return fail(PlannerError::kInvalidOptions, "costmap.cost_scaling must be in [0, 1000], got {}",
-                cost_scaling);
+                "costmap.inflation_radius must be at least robot_radius ({} m), got {}",
+                robot_radius, inflation_radius);
   }
   return {};
 }

@@ -4,6 +4,7 @@
 #include <numbers>
 #include <queue>
 
+#include <vantage/base/options.hpp>
 #include <vantage/planner/global_planner.hpp>
 
 namespace vantage::planner {
@@ -24,18 +25,23 @@ std::string_view to_string(PlanStatus status) {
   return "unknown";
 }
 
+const options::Schema<GlobalPlannerOptions>& GlobalPlannerOptions::schema() {
+  static const options::Schema<GlobalPlannerOptions> schema = [] {
+    options::Schema<GlobalPlannerOptions> s;
+    s.add("cost_weight", &GlobalPlannerOptions::cost_weight, {0.0, 1000.0}, "",
+          "How much inflation cost lengthens a step")
+        .add("goal_tolerance", &GlobalPlannerOptions::goal_tolerance, {0.0, 10.0}, "m",
+             "Distance an impassable goal may move to a passable cell")
+        .add("escape_distance", &GlobalPlannerOptions::escape_distance, {0.0, 10.0}, "m",
+             "Distance an impassable start may leave through non-lethal cells");
+    return s;
+  }();
+  return schema;
+}
+
 PlannerResult<void> GlobalPlannerOptions::validate() const {
-  if (!(cost_weight >= 0.0 && cost_weight <= 1000.0)) {
-    return fail(PlannerError::kInvalidOptions,
-                "global_planner.cost_weight must be in [0, 1000], got {}", cost_weight);
-  }
-  if (!(goal_tolerance >= 0.0 && goal_tolerance <= 10.0)) {
-    return fail(PlannerError::kInvalidOptions,
-                "global_planner.goal_tolerance must be in [0, 10] m, got {}", goal_tolerance);
-  }
-  if (!(escape_distance >= 0.0 && escape_distance <= 10.0)) {
-    return fail(PlannerError::kInvalidOptions,
-                "global_planner.escape_distance must be in [0, 10] m, got {}", escape_distance);
+  if (auto e = schema().check_fields(*this)) {
+    return fail(PlannerError::kInvalidOptions, "global_planner.{}", *e);
   }
   return {};
 }

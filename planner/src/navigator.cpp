@@ -1,5 +1,6 @@
 #include <fmt/format.h>
 
+#include <vantage/base/options.hpp>
 #include <vantage/planner/navigator.hpp>
 
 namespace vantage::planner {
@@ -18,14 +19,25 @@ std::string_view to_string(NavigationState state) {
   return "unknown";
 }
 
+const options::Schema<NavigatorOptions>& NavigatorOptions::schema() {
+  static const options::Schema<NavigatorOptions> schema = [] {
+    options::Schema<NavigatorOptions> s;
+    s.nest("costmap", &NavigatorOptions::costmap, CostmapOptions::schema())
+        .nest("global_planner", &NavigatorOptions::planner, GlobalPlannerOptions::schema())
+        .nest("controller", &NavigatorOptions::follower, FollowerOptions::schema())
+        .add("max_replans", &NavigatorOptions::max_replans, {0, 100000}, "",
+             "Replans per goal (map changes, recoveries) before it fails");
+    return s;
+  }();
+  return schema;
+}
+
 PlannerResult<void> NavigatorOptions::validate() const {
+  // The parts first: their messages name their options with the part ("controller.lookahead").
   if (auto ok = costmap.validate(); !ok) return ok;
   if (auto ok = planner.validate(); !ok) return ok;
   if (auto ok = follower.validate(); !ok) return ok;
-  if (max_replans < 0) {
-    return fail(PlannerError::kInvalidOptions, "navigator.max_replans must be >= 0, got {}",
-                max_replans);
-  }
+  if (auto e = schema().check_fields(*this)) return fail(PlannerError::kInvalidOptions, "{}", *e);
   return {};
 }
 

@@ -1,6 +1,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include <vantage/base/options.hpp>
 #include <vantage/planner/path_follower.hpp>
 
 namespace vantage::planner {
@@ -25,31 +26,51 @@ std::string_view to_string(FollowerState state) {
   return "unknown";
 }
 
+const options::Schema<FollowerOptions>& FollowerOptions::schema() {
+  static const options::Schema<FollowerOptions> schema = [] {
+    using F = FollowerOptions;
+    options::Schema<F> s;
+    s.add("max_linear", &F::max_linear, {0.01, 5.0}, "m/s", "Forward speed limit")
+        .add("max_angular", &F::max_angular, {0.01, 10.0}, "rad/s", "Turn rate limit")
+        .add("max_linear_accel", &F::max_linear_accel, {0.01, 20.0}, "m/s^2",
+             "Linear acceleration limit")
+        .add("max_angular_accel", &F::max_angular_accel, {0.01, 50.0}, "rad/s^2",
+             "Angular acceleration limit")
+        .add("lookahead", &F::lookahead, {0.05, 10.0}, "m",
+             "Pure-pursuit look-ahead along the path")
+        .add("heading_gain", &F::heading_gain, {0.01, 100.0}, "",
+             "rad/s of turn per rad of heading error")
+        .add("rotate_in_place", &F::rotate_in_place, {0.01, 3.15}, "rad",
+             "Heading errors above this turn on the spot")
+        .add("goal_tolerance", &F::goal_tolerance, {0.01, 5.0}, "m",
+             "Distance from the goal that counts as arrived")
+        .add("robot_radius", &F::robot_radius, {0.0, 5.0}, "m", "Radius of the robot's disc")
+        .add("safety_margin", &F::safety_margin, {0.0, 2.0}, "m",
+             "Distance kept between the robot and what the scan sees")
+        .add("blocked_timeout", &F::blocked_timeout, {0.0, 600.0}, "s",
+             "Time blocked before a recovery")
+        .add("recovery_rotation", &F::recovery_rotation, {0.0, 12.57}, "rad",
+             "Angle turned in place by a recovery")
+        .add("backoff_distance", &F::backoff_distance, {0.0, 5.0}, "m",
+             "Distance reversed by a recovery")
+        .add("backoff_speed", &F::backoff_speed, {0.01, 2.0}, "m/s",
+             "Reversing speed of a recovery")
+        .add("max_recoveries", &F::max_recoveries, {0, 100}, "",
+             "Recoveries before the goal fails")
+        .add("progress_distance", &F::progress_distance, {0.01, 100.0}, "m",
+             "Distance the robot must gain towards the goal ...")
+        .add("progress_timeout", &F::progress_timeout, {0.1, 3600.0}, "s",
+             "... within this time, or it recovers")
+        .add("scan_timeout", &F::scan_timeout, {0.01, 60.0}, "s",
+             "Age of the latest scan at which the robot stops for want of one");
+    return s;
+  }();
+  return schema;
+}
+
 PlannerResult<void> FollowerOptions::validate() const {
-  const auto positive = [](double v) { return v > 0.0 && std::isfinite(v); };
-  if (!positive(max_linear) || !positive(max_angular) || !positive(max_linear_accel) ||
-      !positive(max_angular_accel)) {
-    return fail(PlannerError::kInvalidOptions,
-                "follower: velocity and acceleration limits must be positive");
-  }
-  if (!positive(lookahead) || !positive(heading_gain) || !positive(goal_tolerance)) {
-    return fail(PlannerError::kInvalidOptions,
-                "follower: lookahead, heading_gain and goal_tolerance must be positive");
-  }
-  if (!(rotate_in_place > 0.0 && rotate_in_place <= 3.15)) {
-    return fail(PlannerError::kInvalidOptions,
-                "follower.rotate_in_place must be in (0, pi] rad, got {}", rotate_in_place);
-  }
-  if (!(robot_radius >= 0.0) || !(safety_margin >= 0.0) || !(blocked_timeout >= 0.0) ||
-      !(recovery_rotation >= 0.0) || !(backoff_distance >= 0.0) || !positive(backoff_speed) ||
-      !positive(progress_distance) || !positive(progress_timeout) || !positive(scan_timeout)) {
-    return fail(PlannerError::kInvalidOptions,
-                "follower: radii, margins, timeouts and recovery amounts must be >= 0 (speeds, "
-                "progress and scan timeout > 0)");
-  }
-  if (max_recoveries < 0) {
-    return fail(PlannerError::kInvalidOptions, "follower.max_recoveries must be >= 0, got {}",
-                max_recoveries);
+  if (auto e = schema().check_fields(*this)) {
+    return fail(PlannerError::kInvalidOptions, "controller.{}", *e);
   }
   return {};
 }

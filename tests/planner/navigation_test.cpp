@@ -6,6 +6,7 @@
 
 #include <gtest/gtest.h>
 
+#include <vantage/base/options.hpp>
 #include <vantage/grid/line_iterator.hpp>
 #include <vantage/planner/navigator.hpp>
 
@@ -304,6 +305,45 @@ TEST(FollowerOptionsTest, RejectsNonPositiveLimits) {
   FollowerOptions o;
   o.max_linear = 0.0;
   EXPECT_FALSE(PathFollower::create(o).has_value());
+}
+
+TEST(NavigatorOptionsTest, SchemaNamesThePartsAsTheNavigatorComponentDoes) {
+  const auto& s = NavigatorOptions::schema();
+  for (const char* name :
+       {"costmap.free_threshold", "costmap.robot_radius", "costmap.inflation_radius",
+        "global_planner.cost_weight", "controller.max_linear", "controller.robot_radius",
+        "controller.max_recoveries", "max_replans"}) {
+    EXPECT_NE(s.find(name), nullptr) << name;
+  }
+  EXPECT_EQ(s.find("controller.max_linear")->unit, "m/s");
+  EXPECT_FALSE(s.check_fields(NavigatorOptions{}));
+  EXPECT_TRUE(NavigatorOptions{}.validate());
+}
+
+TEST(NavigatorOptionsTest, RangesAreCheckedOnceAndCrossChecksStay) {
+  NavigatorOptions o;
+  o.follower.max_linear = 50.0;
+  auto r = o.validate();
+  ASSERT_FALSE(r);
+  EXPECT_EQ(r.error().code, PlannerError::kInvalidOptions);
+  EXPECT_NE(r.error().message.find("controller.max_linear"), std::string::npos)
+      << r.error().message;
+
+  o = {};
+  o.costmap.free_threshold = 70;
+  o.costmap.occupied_threshold = 50;
+  EXPECT_FALSE(NavigatorOptions::schema().check_fields(o));  // each is in [0, 100]
+  r = o.validate();
+  ASSERT_FALSE(r);
+  EXPECT_NE(r.error().message.find("free_threshold"), std::string::npos) << r.error().message;
+
+  CostmapOptions c;
+  c.robot_radius = 0.5;
+  c.inflation_radius = 0.3;
+  EXPECT_FALSE(CostmapBuilder::create(c).has_value());
+  GlobalPlannerOptions g;
+  g.goal_tolerance = -1.0;
+  EXPECT_FALSE(GlobalPlanner::create(g).has_value());
 }
 
 TEST(NavigatorTest, DrivesToAGoalAndReplansWhenTheMapBlocksThePath) {

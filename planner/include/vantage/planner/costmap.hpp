@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <vector>
 
+#include <vantage/base/options_fwd.hpp>
 #include <vantage/grid/occupancy_grid.hpp>
 #include <vantage/planner/planner_error.hpp>
 
@@ -28,6 +29,8 @@ struct CostmapOptions {
   double inflation_radius = 0.55;  ///< metres; costs fall to 0 here
   double cost_scaling = 5.0;       ///< 1/m; cost = 252 exp(-scaling (d - robot_radius))
 
+  /// Every option but `unknown` (the navigator exposes it as the flag unknown_is_obstacle).
+  static const options::Schema<CostmapOptions>& schema();
   PlannerResult<void> validate() const;
 };
 

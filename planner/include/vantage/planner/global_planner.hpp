@@ -9,6 +9,7 @@
 
 #include <Eigen/Core>
 
+#include <vantage/base/options_fwd.hpp>
 #include <vantage/planner/costmap.hpp>
 
 namespace vantage::planner {
@@ -18,6 +19,7 @@ struct GlobalPlannerOptions {
   double goal_tolerance = 0.5;   ///< metres; an impassable goal moves to a passable cell this near
   double escape_distance = 1.0;  ///< metres; an impassable start leaves through non-lethal cells
 
+  static const options::Schema<GlobalPlannerOptions>& schema();
   PlannerResult<void> validate() const;
 };
 

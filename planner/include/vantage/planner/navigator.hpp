@@ -8,6 +8,7 @@
 #include <string>
 #include <string_view>
 
+#include <vantage/base/options_fwd.hpp>
 #include <vantage/planner/costmap.hpp>
 #include <vantage/planner/global_planner.hpp>
 #include <vantage/planner/path_follower.hpp>
@@ -20,6 +21,9 @@ struct NavigatorOptions {
   FollowerOptions follower;
   int max_replans = 20;  ///< replans per goal (map changes, recoveries) before giving up
 
+  /// The parts under "costmap.", "global_planner." and "controller." (the follower), and
+  /// max_replans: the navigator component's names.
+  static const options::Schema<NavigatorOptions>& schema();
   PlannerResult<void> validate() const;
 };
 

@@ -11,6 +11,7 @@
 
 #include <Eigen/Core>
 
+#include <vantage/base/options_fwd.hpp>
 #include <vantage/base/planar_scan.hpp>
 #include <vantage/base/pose2.hpp>
 #include <vantage/base/time.hpp>
@@ -43,6 +44,7 @@ struct FollowerOptions {
   double progress_timeout = 20.0;  ///< ... within this many seconds, or it recovers
   double scan_timeout = 1.0;       ///< s; an older scan stops the robot (cannot see)
 
+  static const options::Schema<FollowerOptions>& schema();
   PlannerResult<void> validate() const;
 };
 
