@@ -10,23 +10,33 @@
 // path is planned; ~/status (vantage_msgs/NavigationStatus, latched) on every change and at
 // status_rate while driving. A terminal status (succeeded, failed, idle after a cancel) is
 // published once the robot stands still.
+//
+// Parameters: the navigator's options (vantage/planner/navigator.hpp: costmap.*,
+// global_planner.*, controller.*, max_replans) with one robot_radius for the costmap and the
+// controller, and the node's topics, frames and rates. The navigation options may be changed at
+// run time (`vantage param set`); a change applies from the next goal that starts with the robot
+// idle (a goal replacing one under way keeps the options it drives with). Topics, frames and
+// rates are read-only.
 
+#include <algorithm>
 #include <cmath>
 #include <memory>
+#include <mutex>
 #include <optional>
 #include <string>
 
 #include <fmt/format.h>
 
+#include <vantage/base/options.hpp>
 #include <vantage/component.hpp>
 #include <vantage/convert/geometry.hpp>
 #include <vantage/convert/laser_scan.hpp>
 #include <vantage/convert/occupancy_grid.hpp>
+#include <vantage/option_binding.hpp>
 #include <vantage/planner/navigator.hpp>
 #include <vantage/tf/transform_buffer.hpp>
 #include <vantage/tf/transform_listener.hpp>
 
-#include "parameter_helpers.hpp"
 #include "robot_pose.hpp"
 #include <geometry_msgs/msg/pose_stamped.hpp>
 #include <geometry_msgs/msg/twist.hpp>
@@ -38,6 +48,84 @@
 #include <vantage_msgs/srv/navigate_to.hpp>
 
 namespace vantage::planner {
+namespace {
+
+/// The node's own parameters: topics, frames, rates. Read-only.
+struct Options {
+  std::string map_topic = "angle_grid/flat";
+  std::string scan_topic = "scan";
+  std::string cmd_vel_topic = "cmd_vel";
+  std::string plan_topic = "plan";
+  std::string goal_topic = "goal_pose";
+  std::string status_topic = "~/status";
+  components::RobotFrames frames;
+  double control_rate = 20.0;  ///< Hz
+  double status_rate = 2.0;    ///< Hz
+
+  static const options::Schema<Options>& schema() {
+    static const options::Schema<Options> schema = [] {
+      options::Schema<Options> s;
+      s.add("map_topic", &Options::map_topic,
+            "Occupancy grid to plan on (nav_msgs/OccupancyGrid, latched), e.g. angle_grid/flat "
+            "or map")
+          .add("scan_topic", &Options::scan_topic, "Laser scan for obstacles")
+          .add("cmd_vel_topic", &Options::cmd_vel_topic, "Velocity commands out")
+          .add("plan_topic", &Options::plan_topic, "Planned path out (nav_msgs/Path)")
+          .add("goal_topic", &Options::goal_topic,
+               "Goals as geometry_msgs/PoseStamped (\"\" = none)")
+          .add("status_topic", &Options::status_topic, "Navigation status out (latched)")
+          .nest("", &Options::frames, components::RobotFrames::schema())
+          .add("control_rate", &Options::control_rate, {1.0, 200.0}, "Hz",
+               "Rate of cmd_vel while driving")
+          .add("status_rate", &Options::status_rate, {0.1, 100.0}, "Hz",
+               "Rate of status messages while driving");
+      return s;
+    }();
+    return schema;
+  }
+};
+
+/// The navigator's options (vantage/planner/navigator.hpp) as parameters: one robot_radius for
+/// the costmap and the controller, the costmap's unknown space as a flag. Settable at run time.
+struct NavigationOptions {
+  double robot_radius = CostmapOptions{}.robot_radius;
+  bool unknown_is_obstacle = CostmapOptions{}.unknown == UnknownSpace::kObstacle;
+  /// All but the robot radius and the unknown space, which navigator() fills in.
+  NavigatorOptions navigation;
+
+  static const options::Schema<NavigationOptions>& schema() {
+    static const options::Schema<NavigationOptions> schema = [] {
+      using N = NavigationOptions;
+      // One radius for the costmap and the controller, described as the costmap describes it.
+      const options::Field& radius = *CostmapOptions::schema().find("robot_radius");
+      options::Schema<N> s;
+      s.add("robot_radius", &N::robot_radius, *radius.real_range, radius.unit,
+            radius.description)
+          .add("costmap.unknown_is_obstacle", &N::unknown_is_obstacle,
+               "Never plan through unknown cells")
+          .nest("", &N::navigation, NavigatorOptions::schema())
+          .without("costmap.robot_radius")
+          .without("controller.robot_radius")
+          .check_with([](const N& o) -> std::optional<std::string> {
+            auto r = o.navigator().validate();
+            if (!r) return r.error().message;
+            return std::nullopt;
+          });
+      return s;
+    }();
+    return schema;
+  }
+
+  NavigatorOptions navigator() const {
+    NavigatorOptions o = navigation;
+    o.costmap.robot_radius = robot_radius;
+    o.follower.robot_radius = robot_radius;
+    o.costmap.unknown = unknown_is_obstacle ? UnknownSpace::kObstacle : UnknownSpace::kFree;
+    return o;
+  }
+};
+
+}  // namespace
 
 class NavigatorNode : public Node {
  public:
@@ -50,7 +138,8 @@ class NavigatorNode : public Node {
     kStopping,  ///< the goal ended (or was canceled): braking, then the terminal status
   };
 
-  bool declare_options();
+  /// Takes the options changed since the last goal, if any (between goals only).
+  void take_new_options();
   void on_map(const nav_msgs::msg::OccupancyGrid& msg);
   void on_scan(const sensor_msgs::msg::LaserScan& msg);
   void on_goal_pose(const geometry_msgs::msg::PoseStamped& msg);
@@ -75,7 +164,11 @@ class NavigatorNode : public Node {
   double status_period_ = 0.5;
   double stop_speed_ = 0.01;
 
+  std::mutex changed_mutex_;
+  std::optional<NavigatorOptions> changed_;  ///< set at run time, not taken yet
+  std::optional<BoundOptions<NavigationOptions>> navigation_options_;
   std::optional<Navigator> navigator_;
+  std::optional<grid::OccupancyGrid> map_;  ///< the latest, for a navigator with new options
   std::unique_ptr<tf::TransformBuffer> buffer_;
   std::unique_ptr<tf::TransformListener> listener_;
   std::optional<PlanarScan> scan_;
@@ -107,34 +200,41 @@ class NavigatorNode : public Node {
 };
 
 NavigatorNode::NavigatorNode(const NodeOptions& options) : Node("navigator", options) {
-  if (!declare_options()) return;
-  const std::string map_topic = components::declare_string(
-      *this, "map_topic", "angle_grid/flat",
-      "Occupancy grid to plan on (nav_msgs/OccupancyGrid, latched), e.g. angle_grid/flat or map");
-  const std::string scan_topic =
-      components::declare_string(*this, "scan_topic", "scan", "Laser scan for obstacles");
-  const std::string cmd_topic =
-      components::declare_string(*this, "cmd_vel_topic", "cmd_vel", "Velocity commands out");
-  const std::string plan_topic =
-      components::declare_string(*this, "plan_topic", "plan", "Planned path out (nav_msgs/Path)");
-  const std::string goal_topic = components::declare_string(
-      *this, "goal_topic", "goal_pose", "Goals as geometry_msgs/PoseStamped (\"\" = none)");
-  const std::string status_topic = components::declare_string(*this, "status_topic", "~/status",
-                                                              "Navigation status out (latched)");
-  if (!configuration_errors().empty()) return;
+  const auto own = vantage::bind(*this, "", Options::schema());
+  navigation_options_ = vantage::bind(*this, "", NavigationOptions::schema(), {},
+                                      [this](const NavigationOptions& n) {
+                                        const std::lock_guard lock(changed_mutex_);
+                                        changed_ = n.navigator();
+                                      });
+  if (!own || !navigation_options_) return;
+  const Options o = own->get();
+  auto navigator = Navigator::create(navigation_options_->get().navigator());
+  if (!navigator) {  // the binder has checked the options: not expected
+    report_configuration_error(navigator.error().message);
+    return;
+  }
+  navigator_.emplace(std::move(*navigator));
+  frames_ = o.frames;
+  map_frame_ = frames_.map;
+  control_period_ = 1.0 / o.control_rate;
+  status_period_ = 1.0 / o.status_rate;
+  const FollowerOptions& f = navigator_->options().follower;
+  stop_speed_ = 0.5 * std::min(f.max_linear_accel, f.max_angular_accel) * control_period_;
 
   buffer_ = std::make_unique<tf::TransformBuffer>();
   listener_ = std::make_unique<tf::TransformListener>(*this, *buffer_);
-  cmd_pub_ = create_publisher<geometry_msgs::msg::Twist>(cmd_topic);
-  plan_pub_ = create_publisher<nav_msgs::msg::Path>(plan_topic);
-  status_pub_ = create_publisher<vantage_msgs::msg::NavigationStatus>(status_topic, QoS::latched());
+  cmd_pub_ = create_publisher<geometry_msgs::msg::Twist>(o.cmd_vel_topic);
+  plan_pub_ = create_publisher<nav_msgs::msg::Path>(o.plan_topic);
+  status_pub_ =
+      create_publisher<vantage_msgs::msg::NavigationStatus>(o.status_topic, QoS::latched());
   map_sub_ = create_subscription<nav_msgs::msg::OccupancyGrid>(
-      map_topic, QoS::latched(), [this](const nav_msgs::msg::OccupancyGrid& m) { on_map(m); });
+      o.map_topic, QoS::latched(), [this](const nav_msgs::msg::OccupancyGrid& m) { on_map(m); });
   scan_sub_ = create_subscription<sensor_msgs::msg::LaserScan>(
-      scan_topic, QoS::sensor_data(), [this](const sensor_msgs::msg::LaserScan& m) { on_scan(m); });
-  if (!goal_topic.empty()) {
+      o.scan_topic, QoS::sensor_data(),
+      [this](const sensor_msgs::msg::LaserScan& m) { on_scan(m); });
+  if (!o.goal_topic.empty()) {
     goal_sub_ = create_subscription<geometry_msgs::msg::PoseStamped>(
-        goal_topic, QoS::default_qos(),
+        o.goal_topic, QoS::default_qos(),
         [this](const geometry_msgs::msg::PoseStamped& m) { on_goal_pose(m); });
   }
   navigate_srv_ = create_service<vantage_msgs::srv::NavigateTo>(
@@ -148,96 +248,23 @@ NavigatorNode::NavigatorNode(const NodeOptions& options) : Node("navigator", opt
                 frames_.odom.empty() ? "" : fmt::format(" via {}", frames_.odom));
 }
 
-bool NavigatorNode::declare_options() {
-  using components::declare_bool;
-  using components::declare_double;
-  using components::declare_int;
-  using components::declare_string;
-  NavigatorOptions o;
-  frames_.map = declare_string(*this, "map_frame", "map", "Frame of the map, goals and the plan");
-  frames_.odom = declare_string(*this, "odom_frame", "odom",
-                                "Odometry frame between map and base (\"\" = none)");
-  frames_.base = declare_string(*this, "base_frame", "base_link", "Frame of the robot");
-  frames_.timeout = declare_double(*this, "pose_timeout", 1.0, 0.01, 60.0,
-                                   "Seconds after which a transform is too old to drive on");
-  map_frame_ = frames_.map;
-  const double control_rate =
-      declare_double(*this, "control_rate", 20.0, 1.0, 200.0, "Hz of cmd_vel while driving");
-  const double status_rate =
-      declare_double(*this, "status_rate", 2.0, 0.1, 100.0, "Hz of status messages while driving");
-  control_period_ = 1.0 / control_rate;
-  status_period_ = 1.0 / status_rate;
-  const double robot_radius =
-      declare_double(*this, "robot_radius", 0.2, 0.0, 5.0, "Radius of the robot's disc, metres");
-  o.costmap.robot_radius = robot_radius;
-  o.follower.robot_radius = robot_radius;
-  o.costmap.free_threshold = declare_int(*this, "costmap.free_threshold", 25, 0, 100,
-                                         "Map values 0..this are free (percent)");
-  o.costmap.occupied_threshold = declare_int(*this, "costmap.occupied_threshold", 65, 0, 100,
-                                             "Map values this..100 are obstacles (percent)");
-  o.costmap.unknown =
-      declare_bool(*this, "costmap.unknown_is_obstacle", true, "Never plan through unknown cells")
-          ? UnknownSpace::kObstacle
-          : UnknownSpace::kFree;
-  o.costmap.inflation_radius =
-      declare_double(*this, "costmap.inflation_radius", 0.55, 0.0, 20.0,
-                     "Metres from an obstacle at which the inflation cost reaches 0");
-  o.costmap.cost_scaling = declare_double(*this, "costmap.cost_scaling", 5.0, 0.0, 1000.0,
-                                          "1/m decay of the inflation cost");
-  o.planner.cost_weight = declare_double(*this, "global_planner.cost_weight", 3.0, 0.0, 1000.0,
-                                         "How much inflation cost lengthens a step");
-  o.planner.goal_tolerance =
-      declare_double(*this, "global_planner.goal_tolerance", 0.5, 0.0, 10.0,
-                     "Metres an impassable goal may move to a passable cell");
-  o.planner.escape_distance =
-      declare_double(*this, "global_planner.escape_distance", 1.0, 0.0, 10.0,
-                     "Metres an impassable start may leave through non-lethal cells");
-  FollowerOptions& f = o.follower;
-  f.max_linear = declare_double(*this, "controller.max_linear", f.max_linear, 0.01, 5.0,
-                                "Forward speed limit, m/s");
-  f.max_angular = declare_double(*this, "controller.max_angular", f.max_angular, 0.01, 10.0,
-                                 "Turn rate limit, rad/s");
-  f.max_linear_accel = declare_double(*this, "controller.max_linear_accel", f.max_linear_accel,
-                                      0.01, 20.0, "Linear acceleration limit, m/s^2");
-  f.max_angular_accel = declare_double(*this, "controller.max_angular_accel", f.max_angular_accel,
-                                       0.01, 50.0, "Angular acceleration limit, rad/s^2");
-  f.lookahead = declare_double(*this, "controller.lookahead", f.lookahead, 0.05, 10.0,
-                               "Pure-pursuit look-ahead along the path, metres");
-  f.heading_gain = declare_double(*this, "controller.heading_gain", f.heading_gain, 0.01, 100.0,
-                                  "rad/s of turn per rad of heading error");
-  f.rotate_in_place = declare_double(*this, "controller.rotate_in_place", f.rotate_in_place, 0.01,
-                                     3.15, "Heading errors above this turn on the spot, rad");
-  f.goal_tolerance = declare_double(*this, "controller.goal_tolerance", f.goal_tolerance, 0.01, 5.0,
-                                    "Metres from the goal that count as arrived");
-  f.safety_margin = declare_double(*this, "controller.safety_margin", f.safety_margin, 0.0, 2.0,
-                                   "Metres kept between the robot and what the scan sees");
-  f.blocked_timeout = declare_double(*this, "controller.blocked_timeout", f.blocked_timeout, 0.0,
-                                     600.0, "Seconds blocked before a recovery");
-  f.recovery_rotation = declare_double(*this, "controller.recovery_rotation", f.recovery_rotation,
-                                       0.0, 12.57, "Radians turned in place by a recovery");
-  f.backoff_distance = declare_double(*this, "controller.backoff_distance", f.backoff_distance, 0.0,
-                                      5.0, "Metres reversed by a recovery");
-  f.backoff_speed = declare_double(*this, "controller.backoff_speed", f.backoff_speed, 0.01, 2.0,
-                                   "Reversing speed of a recovery, m/s");
-  f.max_recoveries = declare_int(*this, "controller.max_recoveries", f.max_recoveries, 0, 100,
-                                 "Recoveries before the goal fails");
-  f.progress_distance =
-      declare_double(*this, "controller.progress_distance", f.progress_distance, 0.01, 100.0,
-                     "Metres the robot must gain towards the goal ...");
-  f.progress_timeout = declare_double(*this, "controller.progress_timeout", f.progress_timeout, 0.1,
-                                      3600.0, "... within this many seconds, or it recovers");
-  f.scan_timeout = declare_double(*this, "controller.scan_timeout", f.scan_timeout, 0.01, 60.0,
-                                  "Seconds after which the robot stops for want of a scan");
-  o.max_replans = declare_int(*this, "max_replans", o.max_replans, 0, 100000,
-                              "Replans per goal (map changes, recoveries) before it fails");
-  stop_speed_ = 0.5 * std::min(f.max_linear_accel, f.max_angular_accel) * control_period_;
-  auto navigator = Navigator::create(o);
-  if (!navigator) {
-    report_configuration_error(navigator.error().message);
-    return false;
+void NavigatorNode::take_new_options() {
+  std::optional<NavigatorOptions> next;
+  {
+    const std::lock_guard lock(changed_mutex_);
+    next.swap(changed_);
   }
+  if (!next) return;
+  auto navigator = Navigator::create(*next);
+  if (!navigator) {  // the binder has checked them: not expected
+    logger().warn("new navigation options not taken: {}", navigator.error().message);
+    return;
+  }
+  if (map_) navigator->update_map(*map_, now());
   navigator_.emplace(std::move(*navigator));
-  return configuration_errors().empty();
+  const FollowerOptions& f = next->follower;
+  stop_speed_ = 0.5 * std::min(f.max_linear_accel, f.max_angular_accel) * control_period_;
+  logger().info("new navigation options taken");
 }
 
 void NavigatorNode::on_map(const nav_msgs::msg::OccupancyGrid& msg) {
@@ -258,6 +285,7 @@ void NavigatorNode::on_map(const nav_msgs::msg::OccupancyGrid& msg) {
     logger().info("first map: {}x{} cells of {} m", map->geometry.width, map->geometry.height,
                   map->geometry.resolution);
   }
+  map_ = std::move(*map);
 }
 
 void NavigatorNode::on_scan(const sensor_msgs::msg::LaserScan& msg) {
@@ -288,7 +316,9 @@ std::string NavigatorNode::start_goal(std::uint64_t id,
   std::string why;
   const auto pose = robot_pose(&why);
   if (!pose) return fmt::format("no robot pose: {}", why);
-  // A goal under way is replaced; the new one starts from the current velocity.
+  // Options changed at run time apply between goals; a goal under way is replaced (the new one
+  // starts from the current velocity) with the options it drives with.
+  if (phase_ == Phase::kIdle) take_new_options();
   goal_id_ = id;
   goal_ = target.translation();
   reason_.clear();

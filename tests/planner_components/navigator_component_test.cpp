@@ -4,7 +4,9 @@
 // when idle, refusals, failures, cancel, replanning when the map closes the path, stopping for
 // an obstacle the map does not show, and the rejection of inconsistent options.
 
+#include <algorithm>
 #include <cmath>
+#include <map>
 #include <memory>
 #include <optional>
 #include <string>
@@ -421,6 +423,110 @@ TEST(NavigatorNodeTest, GoalPoseTopicStartsAGoal) {
   ASSERT_NE(end, nullptr);
   EXPECT_EQ(end->state(), "succeeded") << end->reason();
   EXPECT_LT(std::hypot(rig.truth().x - 3.5, rig.truth().y - 4.0), 0.2);
+}
+
+TEST(NavigatorNodeTest, ParametersKeepTheirNamesTypesAndDefaults) {
+  const std::map<std::string, ParameterValue> fixed = {
+      {"map_topic", "angle_grid/flat"}, {"scan_topic", "scan"},
+      {"cmd_vel_topic", "cmd_vel"},     {"plan_topic", "plan"},
+      {"goal_topic", "goal_pose"},      {"status_topic", "~/status"},
+      {"map_frame", "map"},             {"odom_frame", "odom"},
+      {"base_frame", "base_link"},      {"pose_timeout", 1.0},
+      {"control_rate", 20.0},           {"status_rate", 2.0},
+  };
+  const std::map<std::string, ParameterValue> settable = {
+      {"robot_radius", 0.2},
+      {"costmap.free_threshold", 25},
+      {"costmap.occupied_threshold", 65},
+      {"costmap.unknown_is_obstacle", true},
+      {"costmap.inflation_radius", 0.55},
+      {"costmap.cost_scaling", 5.0},
+      {"global_planner.cost_weight", 3.0},
+      {"global_planner.goal_tolerance", 0.5},
+      {"global_planner.escape_distance", 1.0},
+      {"controller.max_linear", 0.5},
+      {"controller.max_angular", 1.5},
+      {"controller.max_linear_accel", 0.5},
+      {"controller.max_angular_accel", 3.0},
+      {"controller.lookahead", 0.5},
+      {"controller.heading_gain", 2.0},
+      {"controller.rotate_in_place", 0.8},
+      {"controller.goal_tolerance", 0.15},
+      {"controller.safety_margin", 0.1},
+      {"controller.blocked_timeout", 2.0},
+      {"controller.recovery_rotation", 6.283185307179586},
+      {"controller.backoff_distance", 0.3},
+      {"controller.backoff_speed", 0.1},
+      {"controller.max_recoveries", 3},
+      {"controller.progress_distance", 0.2},
+      {"controller.progress_timeout", 20.0},
+      {"controller.scan_timeout", 1.0},
+      {"max_replans", 20},
+  };
+  ComponentGraph graph;
+  Node* node = graph.load("vantage::planner::NavigatorNode");
+  ASSERT_NE(node, nullptr);
+  const ParameterStore& store = node->parameters();
+  for (const auto* table : {&fixed, &settable}) {
+    for (const auto& [name, value] : *table) {
+      const auto actual = store.get(name);
+      ASSERT_TRUE(actual) << name;
+      EXPECT_EQ(*actual, value) << name << ": " << actual->to_string();
+      EXPECT_EQ(store.describe(name)->read_only, table == &fixed) << name;
+    }
+  }
+  for (const std::string& name : store.names()) {
+    if (name != "use_sim_time") {
+      EXPECT_TRUE(fixed.contains(name) || settable.contains(name)) << name;
+    }
+  }
+}
+
+TEST(NavigatorNodeTest, ASpeedLimitSetAtRunTimeAppliesFromTheNextGoal) {
+  const grid::OccupancyGrid map = testing::two_rooms();
+  NavigationRig rig(map, Pose2{2.0, 1.5, 0.0});
+  ASSERT_TRUE(rig.loaded());
+  rig.publish_map(map);
+  rig.graph().run_for(0.5);
+  ParameterStore& store = rig.navigator()->parameters();
+  // Refused: out of range, inconsistent with the other options, read-only.
+  EXPECT_FALSE(store.set("controller.max_linear", 50.0).successful);
+  const SetParameterResult inconsistent = store.set("costmap.free_threshold", 70);
+  EXPECT_FALSE(inconsistent.successful);
+  EXPECT_NE(inconsistent.reason.find("free_threshold"), std::string::npos) << inconsistent.reason;
+  EXPECT_FALSE(store.set("map_topic", "map").successful);
+  EXPECT_EQ(*store.get("costmap.free_threshold"), ParameterValue(25));
+
+  const auto first = rig.navigate_to(4.0, 4.5);
+  ASSERT_TRUE(first && first->accepted());
+  // Changed while driving: the goal under way keeps its limit.
+  rig.graph().run_for(4.0);
+  const SetParameterResult slower = store.set("controller.max_linear", 0.2);
+  ASSERT_TRUE(slower.successful) << slower.reason;
+  const std::size_t from = rig.cmd().messages.size();
+  const NavigationStatus* end = rig.run_to_end(first->goal_id(), 60.0);
+  ASSERT_NE(end, nullptr);
+  EXPECT_EQ(end->state(), "succeeded") << end->reason();
+  double fastest = 0.0;
+  for (std::size_t k = from; k < rig.cmd().messages.size(); ++k) {
+    fastest = std::max(fastest, rig.cmd().messages[k].message->linear().x());
+  }
+  EXPECT_GT(fastest, 0.2 + 0.05);
+
+  // The next goal drives with it.
+  const std::size_t second_from = rig.cmd().messages.size();
+  const auto second = rig.navigate_to(2.0, 1.5);
+  ASSERT_TRUE(second && second->accepted());
+  end = rig.run_to_end(second->goal_id(), 120.0);
+  ASSERT_NE(end, nullptr);
+  EXPECT_EQ(end->state(), "succeeded") << end->reason();
+  double second_fastest = 0.0;
+  for (std::size_t k = second_from; k < rig.cmd().messages.size(); ++k) {
+    second_fastest =
+        std::max(second_fastest, std::abs(rig.cmd().messages[k].message->linear().x()));
+  }
+  EXPECT_GT(second_fastest, 0.1);
+  EXPECT_LE(second_fastest, 0.2 + 1e-9);
 }
 
 TEST(NavigatorNodeTest, RejectsInconsistentOptions) {
