@@ -82,15 +82,17 @@ Rgb contrast_of(Rgb c) {
 }  // namespace
 
 const options::Schema<CameraOptions>& CameraOptions::schema() {
-  // The fields of view stay below 170 degrees (the model's limit), the largest double under it.
-  static const double kMaxFov = std::nextafter(170.0 * std::numbers::pi / 180.0, 0.0);
+  // The fields of view stay below 170 degrees (the model's limit).
+  constexpr double kMaxFov = 170.0 * std::numbers::pi / 180.0;
   static const options::Schema<CameraOptions> schema = [] {
     options::Schema<CameraOptions> s;
     s.add("rate", &CameraOptions::rate, {1.0, 120.0}, "Hz", "Frames per second")
         .add("width", &CameraOptions::width, {16, 4096}, "px", "Image width")
         .add("height", &CameraOptions::height, {16, 4096}, "px", "Image height")
-        .add("hfov", &CameraOptions::hfov, {0.1, kMaxFov}, "rad", "Horizontal field of view")
-        .add("vfov", &CameraOptions::vfov, {0.1, kMaxFov}, "rad", "Vertical field of view")
+        .add("hfov", &CameraOptions::hfov, {.min = 0.1, .max = kMaxFov, .max_exclusive = true},
+             "rad", "Horizontal field of view")
+        .add("vfov", &CameraOptions::vfov, {.min = 0.1, .max = kMaxFov, .max_exclusive = true},
+             "rad", "Vertical field of view")
         .add("depth_min", &CameraOptions::depth_min, {0.05, 5.0}, "m", "Nearest depth")
         .add("depth_max", &CameraOptions::depth_max, {0.1, 5.0}, "m",
              "Farthest depth; beyond it depth is 0 (no return)")
