@@ -74,9 +74,10 @@ std::vector<double> mount_list(const sim::SensorMount& m) { return {m.x, m.y, m.
 sim::SimResult<sim::SensorMount> mount_of(const std::string& name, const std::vector<double>& v) {
   if (v.size() != 4 || !std::isfinite(v[0]) || !std::isfinite(v[1]) || !std::isfinite(v[2]) ||
       !std::isfinite(v[3])) {
-    return vantage::fail(sim::SimError::kOption,
-                     "{} must be [x, y, z, yaw] (4 finite numbers: metres, radians), got {} values",
-                     name, v.size());
+    return vantage::fail(
+        sim::SimError::kOption,
+        "{} must be [x, y, z, yaw] (4 finite numbers: metres, radians), got {} values", name,
+        v.size());
   }
   return sim::SensorMount{v[0], v[1], v[2], v[3]};
 }
@@ -123,15 +124,15 @@ struct Options {
     sim::LaserOptions& l = o.laser;
     if (!(laser_angle_max > l.angle_min)) {
       return vantage::fail(sim::SimError::kOption,
-                       "laser.angle_max ({}) must exceed laser.angle_min ({})", laser_angle_max,
-                       l.angle_min);
+                           "laser.angle_max ({}) must exceed laser.angle_min ({})",
+                           laser_angle_max, l.angle_min);
     }
     const double steps = (laser_angle_max - l.angle_min) / l.angle_increment;
     if (std::abs(steps - std::round(steps)) > 1e-3) {
       return vantage::fail(sim::SimError::kOption,
-                       "laser.angle_max - laser.angle_min ({} rad) must be a whole number of "
-                       "laser.angle_increment ({} rad)",
-                       laser_angle_max - l.angle_min, l.angle_increment);
+                           "laser.angle_max - laser.angle_min ({} rad) must be a whole number of "
+                           "laser.angle_increment ({} rad)",
+                           laser_angle_max - l.angle_min, l.angle_increment);
     }
     l.beams = static_cast<int>(std::lround(steps)) + 1;
     if (auto r = o.validate(); !r) return std::unexpected(r.error());
