@@ -24,7 +24,7 @@ const options::Schema<DriveOptions>& DriveOptions::schema() {
         .add("max_angular_acceleration", &DriveOptions::max_angular_acceleration,
              {0.01, kUnbounded}, "rad/s^2", "Angular acceleration limit")
         .add("cmd_vel_timeout", &DriveOptions::command_timeout, {0.01, 60.0},
-             "Seconds without a cmd_vel after which the robot brakes to a stop")
+             "Time without a cmd_vel after which the robot brakes to a stop")
         .add("physics_rate", &DriveOptions::physics_rate, {10.0, 10000.0}, "Hz",
              "Physics steps per second; also the rate of the component's timer");
     return s;

@@ -31,7 +31,7 @@ const options::Schema<LaserOptions>& LaserOptions::schema() {
         .add("noise_clamp", &LaserOptions::noise_clamp, {0.0, 10.0, true}, "",
              "Range errors are clamped at this many sigma")
         .add("scan_time", &LaserOptions::scan_time, {1e-3, 1.0}, "s",
-             "Seconds per mirror revolution (LaserScan scan_time)")
+             "Time of one mirror revolution (LaserScan scan_time)")
         .add("frame_id", &LaserOptions::frame_id, "Frame of the scans");
     return s;
   }();
