@@ -91,7 +91,9 @@ TEST(OptionsSchemaTest, SetRefusesValuesOutsideTheRangeTheTypeOrTheChoices) {
   EXPECT_TRUE(s.find("range")->set(&o, std::nan("")).has_value());
   EXPECT_FALSE(s.find("range")->set(&o, std::int64_t{2}).has_value()) << "an integer for a real";
   EXPECT_EQ(o.range, 2.0);
-  EXPECT_TRUE(s.find("inner.radius")->set(&o, 0.0).has_value()) << "open lower end";
+  const auto closed = s.find("inner.radius")->set(&o, 0.0);
+  ASSERT_TRUE(closed.has_value()) << "open lower end";
+  EXPECT_TRUE(closed->starts_with("inner.radius: ")) << *closed;
   EXPECT_FALSE(s.find("inner.radius")->set(&o, 2.0).has_value());
   EXPECT_EQ(o.inner.radius, 2.0);
   EXPECT_TRUE(s.find("mode")->set(&o, std::string("reckless")).has_value());

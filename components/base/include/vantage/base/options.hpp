@@ -344,7 +344,11 @@ class Schema {
       f.get = [at, get](const void* o) {
         return get(&at(*static_cast<const T*>(o)));
       };
-      f.set = [at, set](void* o, const Value& v) { return set(&at(*static_cast<T*>(o)), v); };
+      f.set = [at, set, inner = inner.name, outer = f.name](void* o, const Value& v) {
+        auto e = set(&at(*static_cast<T*>(o)), v);
+        if (e && e->starts_with(inner + ":")) e = outer + e->substr(inner.size());
+        return e;
+      };
       push(std::move(f));
     }
     if (sub.has_check()) {
