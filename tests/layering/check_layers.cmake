@@ -41,7 +41,7 @@ endfunction()
 
 set(robot_headers "#include [<\"]vantage/(mapping|perception|planner|sim|slam|hw)/")
 set(framework_headers
-    "#include [<\"](vantage/(node|component|component_loader|container|context|executor|publisher|subscription|service|timer|parameters|parameter_file|option_binding|plugin_index|lifecycle_node|generic_publisher|generic_subscription|qos|clock|logging|names|graph)\\.hpp|vantage/(convert|tf|serialization|detail)/|fastdds/|fastrtps/|fastcdr/|[a-z0-9_]+_msgs/|[a-z0-9_]+_interfaces/)")
+    "#include [<\"](vantage/(node|component|component_loader|container|context|executor|publisher|subscription|service|timer|parameters|parameter_file|option_binding|plugin_index|lifecycle_node|generic_publisher|generic_subscription|message_info|qos|clock|logging|names|graph)\\.hpp|vantage/(convert|tf|serialization|detail)/|fastdds/|fastrtps/|fastcdr/|[a-z0-9_]+_msgs/|[a-z0-9_]+_interfaces/)")
 
 # The framework never includes a robot module.
 sources(framework components/runtime components/serialization components/convert components/tf
