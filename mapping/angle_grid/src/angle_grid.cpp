@@ -5,8 +5,10 @@
 #include <cstring>
 #include <limits>
 #include <optional>
+#include <string>
 #include <utility>
 
+#include <vantage/base/options.hpp>
 #include <vantage/grid/line_iterator.hpp>
 #include <vantage/mapping/angle_grid.hpp>
 
@@ -58,39 +60,55 @@ std::size_t AngleGridUpdate::payload_bytes() const {
   return bytes;
 }
 
+const options::Schema<AngleGridOptions>& AngleGridOptions::schema() {
+  using O = AngleGridOptions;
+  static const options::Schema<O> s = [] {
+    constexpr double kInf = std::numeric_limits<double>::infinity();
+    options::Schema<O> s;
+    s.add("bins", &O::bins, {1, 360}, "",
+          "Angular bins per cell, evenly dividing 360 degrees (1 = a plain occupancy grid)")
+        .add("resolution", &O::resolution, {0.005, 10.0}, "m", "Cell edge")
+        .add_real<double>(
+            "origin_x", [](auto& o) -> auto& { return o.origin.x(); }, {-1e6, 1e6}, "m",
+            "Lattice anchor x in the grid frame (corner of cell 0, 0)")
+        .add_real<double>(
+            "origin_y", [](auto& o) -> auto& { return o.origin.y(); }, {-1e6, 1e6}, "m",
+            "Lattice anchor y in the grid frame (corner of cell 0, 0)")
+        .add("tile_size", &O::tile_size, {4, 256}, "",
+             "Cells per side of the tiles exchanged with other grids (a power of two)")
+        .add("log_odds_hit", &O::log_odds_hit, {.min = 0.0, .max = 20.0, .min_exclusive = true}, "",
+             "Log-odds added to the seen bin of a beam's end cell")
+        .add("log_odds_miss", &O::log_odds_miss, {.min = -20.0, .max = 0.0, .max_exclusive = true},
+             "", "Log-odds added to every bin of a traversed cell")
+        .add("log_odds_min", &O::log_odds_min, {.min = -100.0, .max = 0.0, .max_exclusive = true},
+             "", "Lower clamp")
+        .add("log_odds_max", &O::log_odds_max, {.min = 0.0, .max = 100.0, .min_exclusive = true},
+             "", "Upper clamp")
+        .add("log_odds_quantum", &O::log_odds_quantum, {1e-4, 1.0}, "",
+             "Storage step of log-odds (values are int8 multiples of it)")
+        // Unbounded by default (a library user's grid); the mapper bounds both.
+        .add("max_range", &O::max_range, {.min = 0.0, .max = kInf, .min_exclusive = true}, "m",
+             "Longer readings clear up to it and mark no occupied cell")
+        .add("max_clearing_range", &O::max_clearing_range, {0.0, kInf}, "m",
+             "A beam without return clears up to it (bounded by the scan's range_max); 0 = none");
+    s.check_with([](const O& o) -> std::optional<std::string> {
+      auto valid = validate(o);
+      if (valid) return std::nullopt;
+      return valid.error().message;
+    });
+    return s;
+  }();
+  return s;
+}
+
 Result<void, AngleGridError> validate(const AngleGridOptions& o) {
   using E = AngleGridError;
-  if (o.bins < 1 || o.bins > 360) {
-    return fail(E::kInvalidOptions, "angle grid: bins must be in [1, 360], got {}", o.bins);
+  if (auto e = AngleGridOptions::schema().check_fields(o)) {
+    return fail(E::kInvalidOptions, "angle grid: {}", *e);
   }
-  if (!(o.resolution > 0.0) || !std::isfinite(o.resolution)) {
-    return fail(E::kInvalidOptions,
-                "angle grid: resolution must be a positive number of metres, "
-                "got {}",
-                o.resolution);
-  }
-  if (!o.origin.allFinite()) {
-    return fail(E::kInvalidOptions, "angle grid: origin must be finite, got ({}, {})", o.origin.x(),
-                o.origin.y());
-  }
-  if (o.tile_size < 4 || o.tile_size > 256 ||
-      !std::has_single_bit(static_cast<unsigned>(o.tile_size))) {
+  if (!std::has_single_bit(static_cast<unsigned>(o.tile_size))) {
     return fail(E::kInvalidOptions,
                 "angle grid: tile_size must be a power of two in [4, 256], got {}", o.tile_size);
-  }
-  if (!(o.log_odds_quantum > 0.0) || !std::isfinite(o.log_odds_quantum)) {
-    return fail(E::kInvalidOptions, "angle grid: log_odds_quantum must be positive, got {}",
-                o.log_odds_quantum);
-  }
-  if (!(o.log_odds_hit > 0.0) || !(o.log_odds_miss < 0.0)) {
-    return fail(E::kInvalidOptions,
-                "angle grid: need log_odds_hit > 0 and log_odds_miss < 0, got {} and {}",
-                o.log_odds_hit, o.log_odds_miss);
-  }
-  if (!(o.log_odds_min < 0.0) || !(o.log_odds_max > 0.0)) {
-    return fail(E::kInvalidOptions,
-                "angle grid: need log_odds_min < 0 < log_odds_max, got {} and {}", o.log_odds_min,
-                o.log_odds_max);
   }
   const double q = o.log_odds_quantum;
   const double limit = 127.0 * q;
@@ -115,14 +133,6 @@ Result<void, AngleGridError> validate(const AngleGridOptions& o) {
   if (-quantise(o.log_odds_miss, q) > quantise(o.log_odds_max, q) - quantise(o.log_odds_min, q)) {
     return fail(E::kInvalidOptions, "angle grid: log_odds_miss {} exceeds the clamping span",
                 o.log_odds_miss);
-  }
-  if (!(o.max_range > 0.0)) {
-    return fail(E::kInvalidOptions, "angle grid: max_range must be positive (or inf), got {}",
-                o.max_range);
-  }
-  if (!(o.max_clearing_range >= 0.0)) {
-    return fail(E::kInvalidOptions, "angle grid: max_clearing_range must be >= 0 (or inf), got {}",
-                o.max_clearing_range);
   }
   return {};
 }

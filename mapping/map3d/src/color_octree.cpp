@@ -4,6 +4,7 @@
 
 #include <octomap/ColorOcTree.h>
 
+#include <vantage/base/options.hpp>
 #include <vantage/mapping/color_octree.hpp>
 
 namespace vantage::mapping {
@@ -12,35 +13,41 @@ namespace {
 
 Result<void, Map3dError> validate(const ColorOctreeOptions& o) {
   using E = Map3dError;
-  if (!(o.resolution >= 0.001 && o.resolution <= 10.0)) {
-    return fail(E::kInvalidOptions, "color octree: resolution must be in [0.001, 10] m, got {}",
-                o.resolution);
-  }
-  if (!(o.max_range >= 0.0) || !std::isfinite(o.max_range)) {
-    return fail(E::kInvalidOptions, "color octree: max_range must be >= 0 (0 = unlimited), got {}",
-                o.max_range);
-  }
-  if (!(o.probability_hit > 0.5 && o.probability_hit < 1.0 && o.probability_miss > 0.0 &&
-        o.probability_miss < 0.5)) {
-    return fail(E::kInvalidOptions,
-                "color octree: need 0.5 < probability_hit < 1 and 0 < probability_miss < 0.5, got "
-                "{} and {}",
-                o.probability_hit, o.probability_miss);
-  }
-  if (!(o.clamping_min > 0.0 && o.clamping_min < 0.5 && o.clamping_max > 0.5 &&
-        o.clamping_max < 1.0)) {
-    return fail(E::kInvalidOptions,
-                "color octree: need 0 < clamping_min < 0.5 < clamping_max < 1, got {} and {}",
-                o.clamping_min, o.clamping_max);
-  }
-  if (o.pixel_stride < 1) {
-    return fail(E::kInvalidOptions, "color octree: pixel_stride must be >= 1, got {}",
-                o.pixel_stride);
+  if (auto e = ColorOctreeOptions::schema().check_fields(o)) {
+    return fail(E::kInvalidOptions, "color octree: {}", *e);
   }
   return {};
 }
 
 }  // namespace
+
+const options::Schema<ColorOctreeOptions>& ColorOctreeOptions::schema() {
+  using O = ColorOctreeOptions;
+  static const options::Schema<O> s = [] {
+    // OctoMap's probabilities lie strictly inside their halves of (0, 1).
+    const auto open = [](double min, double max) {
+      return options::Range<double>{min, max, true, true};
+    };
+    options::Schema<O> s;
+    s.add("resolution", &O::resolution, {0.001, 10.0}, "m", "Octree leaf edge")
+        .add("max_range", &O::max_range, {0.0, 100.0}, "m",
+             "Range from the panorama centre; farther points only clear space up to it (0 = "
+             "unlimited)")
+        .add("probability_hit", &O::probability_hit, open(0.5, 1.0), "",
+             "Occupancy probability of a hit")
+        .add("probability_miss", &O::probability_miss, open(0.0, 0.5), "",
+             "Occupancy probability of a miss")
+        .add("clamping_min", &O::clamping_min, open(0.0, 0.5), "", "Lower clamping bound")
+        .add("clamping_max", &O::clamping_max, open(0.5, 1.0), "", "Upper clamping bound")
+        .add("pixel_stride", &O::pixel_stride, {1, 64}, "",
+             "Every n-th panorama pixel (both directions) goes into the octree")
+        .add("clear_free_space", &O::clear_free_space,
+             "Clear the voxels between the centre and each point")
+        .add("discretize", &O::discretize, "One ray per end voxel instead of one per point");
+    return s;
+  }();
+  return s;
+}
 
 ColorOctreeMap::ColorOctreeMap(const ColorOctreeOptions& options)
     : options_(options), tree_(std::make_unique<octomap::ColorOcTree>(options.resolution)) {

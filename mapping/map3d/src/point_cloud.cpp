@@ -8,6 +8,7 @@
 #include <pcl/point_cloud.h>
 #include <pcl/point_types.h>
 
+#include <vantage/base/options.hpp>
 #include <vantage/mapping/point_cloud.hpp>
 
 namespace vantage::mapping {
@@ -28,6 +29,21 @@ pcl::PointCloud<pcl::PointXYZRGB> to_pcl(std::span<const ColoredPoint> points) {
 }
 
 }  // namespace
+
+const options::Schema<PointCloudOptions>& PointCloudOptions::schema() {
+  using O = PointCloudOptions;
+  static const options::Schema<O> s = [] {
+    options::Schema<O> s;
+    s.add("pixel_stride", &O::pixel_stride, {1, 64}, "",
+          "Every n-th pixel (both directions) becomes a point")
+        .add("max_range", &O::max_range, {0.0, 100.0}, "m",
+             "Range from the panorama centre kept in the cloud; 0 = all")
+        .add("voxel_size", &O::voxel_size, {0.0, 10.0}, "m",
+             "> 0 averages the points of each voxel of the cloud");
+    return s;
+  }();
+  return s;
+}
 
 Result<std::vector<ColoredPoint>, Map3dError> panorama_cloud(const Panorama& panorama,
                                                              const PointCloudOptions& options) {

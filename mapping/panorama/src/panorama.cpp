@@ -1,6 +1,9 @@
 #include <algorithm>
 #include <cmath>
+#include <optional>
+#include <string>
 
+#include <vantage/base/options.hpp>
 #include <vantage/base/pose2.hpp>
 #include <vantage/mapping/panorama.hpp>
 
@@ -102,25 +105,47 @@ std::size_t Panorama::image_bytes() const {
   return rgb.total() * rgb.elemSize() + depth.total() * depth.elemSize();
 }
 
+const options::Schema<PanoramaOptions>& PanoramaOptions::schema() {
+  using O = PanoramaOptions;
+  static const options::Schema<O> s = [] {
+    options::Schema<O> s;
+    s.add("columns", &O::columns, {8, 65536}, "", "Panorama pixels over 360 degrees")
+        .add("elevation_min", &O::elevation_min, {-1.4, 1.4}, "rad", "Lower edge of the panorama")
+        .add("elevation_max", &O::elevation_max, {-1.4, 1.4}, "rad", "Upper edge of the panorama")
+        // Cylinder distances stay below the 16-bit millimetre limit for any pixel of a camera
+        // up to 120 deg wide when depths stay below 30 m.
+        .add("min_depth", &O::min_depth, {0.0, 30.0, true}, "m",
+             "Depth along the optical axis below which readings are dropped")
+        .add("max_depth", &O::max_depth, {0.0, 30.0}, "m",
+             "Depth along the optical axis beyond which readings are dropped")
+        .add("fusion_tolerance", &O::fusion_tolerance, {0.0, 0.49}, "",
+             "Relative depth band within which samples of one panorama pixel are averaged")
+        .add("min_frame_spacing", &O::min_frame_spacing, {0.0, kPi}, "rad",
+             "Camera yaw between stitched frames (0 = all)")
+        .add("fill_holes", &O::fill_holes,
+             "Fill single-pixel gaps between two agreeing neighbours");
+    s.check_with([](const O& o) -> std::optional<std::string> {
+      auto valid = validate(o);
+      if (valid) return std::nullopt;
+      return valid.error().message;
+    });
+    return s;
+  }();
+  return s;
+}
+
 Result<void, PanoramaError> validate(const PanoramaOptions& o) {
   using E = PanoramaError;
+  if (auto e = PanoramaOptions::schema().check_fields(o)) {
+    return fail(E::kInvalidOptions, "panorama: {}", *e);
+  }
   if (auto p = CylindricalProjection::from_fov(o.columns, o.elevation_min, o.elevation_max); !p) {
     return std::unexpected(p.error());
   }
-  // Cylinder distances stay below the 16-bit millimetre limit for any pixel of a camera up to
-  // 120 deg wide when depths stay below 30 m.
-  if (!(o.min_depth > 0.0 && o.min_depth < o.max_depth && o.max_depth <= 30.0)) {
+  if (!(o.min_depth < o.max_depth)) {
     return fail(E::kInvalidOptions,
                 "panorama: need 0 < min_depth < max_depth <= 30 m, got {} and {}", o.min_depth,
                 o.max_depth);
-  }
-  if (!(o.fusion_tolerance >= 0.0 && o.fusion_tolerance < 0.5)) {
-    return fail(E::kInvalidOptions, "panorama: fusion_tolerance must be in [0, 0.5), got {}",
-                o.fusion_tolerance);
-  }
-  if (!(o.min_frame_spacing >= 0.0 && o.min_frame_spacing <= kPi)) {
-    return fail(E::kInvalidOptions, "panorama: min_frame_spacing must be in [0, pi], got {}",
-                o.min_frame_spacing);
   }
   if (o.frame_id.empty()) return fail(E::kInvalidOptions, "panorama: frame_id must not be empty");
   return {};

@@ -6,9 +6,22 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include <vantage/base/options.hpp>
 #include <vantage/mapping/panorama_memory.hpp>
 
 namespace vantage::mapping {
+
+const options::Schema<VoxelComparisonOptions>& VoxelComparisonOptions::schema() {
+  using O = VoxelComparisonOptions;
+  static const options::Schema<O> s = [] {
+    options::Schema<O> s;
+    s.add("voxel_size", &O::voxel_size, {0.0, 10.0}, "m",
+          "Voxel edge of the comparison grid; 0 = the panoramas' own detail")
+        .add("encode_png", &O::encode_png, "Also count the PNG-encoded panorama bytes");
+    return s;
+  }();
+  return s;
+}
 
 std::size_t png_bytes(const Panorama& panorama) {
   std::vector<std::uint8_t> buffer;

@@ -2,9 +2,27 @@
 #include <limits>
 #include <vector>
 
+#include <vantage/base/options.hpp>
 #include <vantage/mapping/panorama_scan.hpp>
 
 namespace vantage::mapping {
+
+const options::Schema<PanoramaScanOptions>& PanoramaScanOptions::schema() {
+  using O = PanoramaScanOptions;
+  static const options::Schema<O> s = [] {
+    options::Schema<O> s;
+    s.add("elevation_min", &O::elevation_min, {-1.4, 1.4}, "rad",
+          "Lowest row elevation of a panorama's planar scan")
+        .add("elevation_max", &O::elevation_max, {-1.4, 1.4}, "rad",
+             "Highest row elevation of a panorama's planar scan")
+        .add("columns_per_beam", &O::columns_per_beam, {1, 4096}, "",
+             "Panorama columns per beam (must divide the panorama's columns)")
+        .add("range_min", &O::range_min, {0.0, 100.0}, "m", "Nearer depths are ignored")
+        .add("range_max", &O::range_max, {0.01, 100.0}, "m", "Farther depths clear up to it");
+    return s;
+  }();
+  return s;
+}
 
 Result<PlanarScan, PanoramaError> to_planar_scan(const Panorama& panorama,
                                                  const PanoramaScanOptions& options) {

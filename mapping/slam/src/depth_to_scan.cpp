@@ -6,6 +6,7 @@
 
 #include <Eigen/Geometry>
 
+#include <vantage/base/options.hpp>
 #include <vantage/slam/depth_to_scan.hpp>
 
 namespace vantage::slam {
@@ -57,24 +58,40 @@ void fill(const cv::Mat& depth, const PinholeCamera& camera, int scan_height, Pl
 
 }  // namespace
 
-Result<DepthToScan, DepthToScanError> DepthToScan::create(const DepthToScanOptions& options) {
-  if (!(options.range_min >= 0.0) || !(options.range_max > options.range_min) ||
-      !std::isfinite(options.range_max)) {
+const options::Schema<DepthToScanOptions>& DepthToScanOptions::schema() {
+  using O = DepthToScanOptions;
+  static const options::Schema<O> s = [] {
+    options::Schema<O> s;
+    s.add("scan_height", &O::scan_height, {1, 10000}, "",
+          "Image rows used for the scan, centred on the principal point")
+        .add("scan_time", &O::scan_time, {0.0, 10.0}, "s",
+             "Seconds between scans (LaserScan.scan_time)")
+        .add("range_min", &O::range_min, {0.0, 1000.0}, "m", "Shortest range kept")
+        .add("range_max", &O::range_max, {0.0, 1000.0}, "m", "Longest range kept")
+        .add("output_frame", &O::output_frame,
+             "Frame of the scan: at the optical centre, x along the optical axis, z up");
+    return s;
+  }();
+  return s;
+}
+
+Result<void, DepthToScanError> DepthToScanOptions::validate() const {
+  if (auto e = schema().check_fields(*this)) {
+    return fail(DepthToScanError::kInvalidOptions, "depth_to_scan: {}", *e);
+  }
+  if (!(range_max > range_min)) {
     return fail(DepthToScanError::kInvalidOptions,
-                "depth_to_scan: need 0 <= range_min < range_max (finite), got [{}, {}]",
-                options.range_min, options.range_max);
+                "depth_to_scan: need 0 <= range_min < range_max (finite), got [{}, {}]", range_min,
+                range_max);
   }
-  if (options.scan_height < 1) {
-    return fail(DepthToScanError::kInvalidOptions,
-                "depth_to_scan: scan_height must be >= 1, got {}", options.scan_height);
-  }
-  if (!(options.scan_time >= 0.0) || !std::isfinite(options.scan_time)) {
-    return fail(DepthToScanError::kInvalidOptions, "depth_to_scan: scan_time must be >= 0, got {}",
-                options.scan_time);
-  }
-  if (options.output_frame.empty()) {
+  if (output_frame.empty()) {
     return fail(DepthToScanError::kInvalidOptions, "depth_to_scan: output_frame is empty");
   }
+  return {};
+}
+
+Result<DepthToScan, DepthToScanError> DepthToScan::create(const DepthToScanOptions& options) {
+  if (auto valid = options.validate(); !valid) return std::unexpected(valid.error());
   return DepthToScan(options);
 }
 

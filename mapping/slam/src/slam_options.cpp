@@ -1,6 +1,8 @@
 #include <cmath>
+#include <limits>
 #include <string>
 
+#include <vantage/base/options.hpp>
 #include <vantage/slam/slam_options.hpp>
 
 namespace vantage::slam {
@@ -30,48 +32,90 @@ std::string_view to_string(SlamError code) {
   return "unknown";
 }
 
+const options::Schema<SlamOptions>& SlamOptions::schema() {
+  using O = SlamOptions;
+  static const options::Schema<O> s = [] {
+    constexpr double kBig = 1e6;
+    options::Schema<O> s;
+    // Filter.
+    s.add("particles", &O::particles, {1, 10000}, "", "Number of particles")
+        .add("resampleThreshold", &O::resample_threshold, {0.0, 1.0}, "",
+             "Resample when Neff < resampleThreshold * particles")
+        .add("proposal", &O::proposal,
+             {{"gaussian", Proposal::kGaussian}, {"scan_match", Proposal::kScanMatch}},
+             "gaussian (the improved proposal of Grisetti et al. 2007) or scan_match (OpenSLAM "
+             "GMapping's default path)")
+        .add("seed", &O::seed, {0, std::numeric_limits<std::int64_t>::max()}, "",
+             "Seed of the filter's random generator (same seed, same input: same map)")
+        // Update gates.
+        .add("linearUpdate", &O::linear_update, {0.0, kBig}, "m",
+             "Process a scan after the robot travelled this far")
+        .add("angularUpdate", &O::angular_update, {0.0, kBig}, "rad",
+             "Process a scan after the robot turned this much")
+        .add("temporalUpdate", &O::temporal_update, {-1.0, kBig}, "s",
+             "Process a scan when this many seconds passed since the last (< 0: off)")
+        // Map.
+        .add("delta", &O::delta, {0.001, 10.0}, "m", "Map resolution (cell edge)")
+        .add("xmin", &O::xmin, {-kBig, kBig}, "m", "Initial map extent (it grows)")
+        .add("ymin", &O::ymin, {-kBig, kBig}, "m", "Initial map extent (it grows)")
+        .add("xmax", &O::xmax, {-kBig, kBig}, "m", "Initial map extent (it grows)")
+        .add("ymax", &O::ymax, {-kBig, kBig}, "m", "Initial map extent (it grows)")
+        .add("occ_thresh", &O::occ_thresh, {0.0, 1.0}, "",
+             "Occupancy above which a published cell is occupied (100)")
+        // Scan matcher.
+        .add("sigma", &O::sigma, {1e-6, kBig}, "m", "Scan matcher score kernel")
+        .add("kernelSize", &O::kernel_size, {0, 5}, "",
+             "Search radius in cells for the cell a beam end matches")
+        .add("lstep", &O::lstep, {1e-6, kBig}, "m", "Initial translational step")
+        .add("astep", &O::astep, {1e-6, kBig}, "rad", "Initial rotational step")
+        .add("iterations", &O::iterations, {0, 30}, "", "Step halvings of the matcher")
+        .add("lsigma", &O::lsigma, {1e-6, kBig}, "", "Beam likelihood sigma")
+        .add("ogain", &O::ogain, {1e-6, kBig}, "", "Gain smoothing the weights")
+        .add("lskip", &O::lskip, {0, 1000}, "", "Use every (lskip+1)-th beam for weights")
+        .add("minimumScore", &O::minimum_score, {0.0, kBig}, "",
+             "Below this score the match failed: use odometry")
+        // Motion model.
+        .add("srr", &O::srr, {0.0, 10.0}, "", "Odometry error in translation from translation")
+        .add("srt", &O::srt, {0.0, 10.0}, "", "Odometry error in translation from rotation")
+        .add("str", &O::str, {0.0, 10.0}, "", "Odometry error in rotation from translation")
+        .add("stt", &O::stt, {0.0, 10.0}, "", "Odometry error in rotation from rotation")
+        // Proposal samples.
+        .add("llsamplerange", &O::llsamplerange, {0.0, 10.0}, "m",
+             "Translational sampling range of the proposal")
+        .add("llsamplestep", &O::llsamplestep, {1e-6, 10.0}, "m",
+             "Translational sampling step of the proposal")
+        .add("lasamplerange", &O::lasamplerange, {0.0, 10.0}, "rad",
+             "Angular sampling range of the proposal")
+        .add("lasamplestep", &O::lasamplestep, {1e-6, 10.0}, "rad",
+             "Angular sampling step of the proposal")
+        // Localization.
+        .add("initial_xy_std", &O::initial_xy_std, {0.0, 100.0}, "m",
+             "Initial particle spread in x and y (localization)")
+        .add("initial_yaw_std", &O::initial_yaw_std, {0.0, 10.0}, "rad",
+             "Initial particle spread in yaw (localization)");
+    return s;
+  }();
+  return s;
+}
+
 SlamResult<void> SlamOptions::validate() const {
+  if (auto e = schema().check_fields(*this)) {
+    // "particles: 0 is outside [1, 10000]": the message names the option as the others do.
+    const std::size_t colon = e->find(':');
+    if (colon == std::string::npos) return fail(SlamError::kInvalidOptions, "slam options: {}", *e);
+    return fail(SlamError::kInvalidOptions, "slam option '{}'{}", e->substr(0, colon),
+                e->substr(colon));
+  }
   const auto finite_positive = [](double v) { return std::isfinite(v) && v > 0.0; };
-  const auto finite_non_negative = [](double v) { return std::isfinite(v) && v >= 0.0; };
   const SlamResult<void> checks[] = {
-      check(particles >= 1 && particles <= 100000, "particles", particles, "in [1, 100000]"),
-      check(resample_threshold >= 0.0 && resample_threshold <= 1.0, "resampleThreshold",
-            resample_threshold, "in [0, 1]"),
-      check(finite_non_negative(linear_update), "linearUpdate", linear_update, ">= 0"),
-      check(finite_non_negative(angular_update), "angularUpdate", angular_update, ">= 0"),
-      check(std::isfinite(temporal_update), "temporalUpdate", temporal_update,
-            "finite (negative disables it)"),
-      check(finite_positive(delta) && delta <= 10.0, "delta", delta, "in (0, 10]"),
-      check(std::isfinite(xmin) && std::isfinite(xmax) && xmin < xmax, "xmin", xmin,
-            "finite and below xmax"),
-      check(std::isfinite(ymin) && std::isfinite(ymax) && ymin < ymax, "ymin", ymin,
-            "finite and below ymax"),
-      check(occ_thresh >= 0.0 && occ_thresh <= 1.0, "occ_thresh", occ_thresh, "in [0, 1]"),
+      check(xmin < xmax, "xmin", xmin, "below xmax"),
+      check(ymin < ymax, "ymin", ymin, "below ymax"),
       check(!max_range || finite_positive(*max_range), "maxRange", max_range.value_or(0.0),
             "positive"),
       check(!max_urange || finite_positive(*max_urange), "maxUrange", max_urange.value_or(0.0),
             "positive"),
       check(!max_range || !max_urange || *max_urange <= *max_range, "maxUrange",
             max_urange.value_or(0.0), "<= maxRange"),
-      check(finite_positive(sigma), "sigma", sigma, "positive"),
-      check(kernel_size >= 0 && kernel_size <= 5, "kernelSize", kernel_size, "in [0, 5]"),
-      check(finite_positive(lstep), "lstep", lstep, "positive"),
-      check(finite_positive(astep), "astep", astep, "positive"),
-      check(iterations >= 0 && iterations <= 30, "iterations", iterations, "in [0, 30]"),
-      check(finite_positive(lsigma), "lsigma", lsigma, "positive"),
-      check(finite_positive(ogain), "ogain", ogain, "positive"),
-      check(lskip >= 0 && lskip <= 1000, "lskip", lskip, "in [0, 1000]"),
-      check(std::isfinite(minimum_score), "minimumScore", minimum_score, "finite"),
-      check(finite_non_negative(srr), "srr", srr, ">= 0"),
-      check(finite_non_negative(srt), "srt", srt, ">= 0"),
-      check(finite_non_negative(str), "str", str, ">= 0"),
-      check(finite_non_negative(stt), "stt", stt, ">= 0"),
-      check(finite_non_negative(llsamplerange), "llsamplerange", llsamplerange, ">= 0"),
-      check(finite_positive(llsamplestep), "llsamplestep", llsamplestep, "positive"),
-      check(finite_non_negative(lasamplerange), "lasamplerange", lasamplerange, ">= 0"),
-      check(finite_positive(lasamplestep), "lasamplestep", lasamplestep, "positive"),
-      check(finite_non_negative(initial_xy_std), "initial_xy_std", initial_xy_std, ">= 0"),
-      check(finite_non_negative(initial_yaw_std), "initial_yaw_std", initial_yaw_std, ">= 0"),
   };
   for (const auto& c : checks) {
     if (!c) return c;

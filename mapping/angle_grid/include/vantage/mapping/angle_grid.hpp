@@ -22,6 +22,7 @@
 
 #include <Eigen/Core>
 
+#include <vantage/base/options_fwd.hpp>
 #include <vantage/base/planar_scan.hpp>
 #include <vantage/base/pose2.hpp>
 #include <vantage/base/result.hpp>
@@ -56,6 +57,10 @@ struct AngleGridOptions {
   /// Metres. A beam with no return (+inf) clears up to min(scan.range_max, max_range, this)
   /// (nothing when that is infinite); 0 disables clearing by no-return beams.
   double max_clearing_range = std::numeric_limits<double>::infinity();
+
+  /// Each option with its range, unit and description (origin as origin_x and origin_y); the
+  /// cross-field check is validate() below.
+  static const options::Schema<AngleGridOptions>& schema();
 };
 
 Result<void, AngleGridError> validate(const AngleGridOptions& options);

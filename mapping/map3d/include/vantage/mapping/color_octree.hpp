@@ -12,6 +12,7 @@
 
 #include <Eigen/Core>
 
+#include <vantage/base/options_fwd.hpp>
 #include <vantage/base/result.hpp>
 #include <vantage/mapping/panorama.hpp>
 
@@ -41,6 +42,9 @@ struct ColorOctreeOptions {
   bool clear_free_space = true;
   /// OctoMap's discretised insertion: one ray per end voxel instead of one per point.
   bool discretize = true;
+
+  /// Each option with its range, unit and description (ColorOctreeMap::create() checks them).
+  static const options::Schema<ColorOctreeOptions>& schema();
 };
 
 /// One occupied leaf of the map.

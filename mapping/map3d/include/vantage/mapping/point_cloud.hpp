@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include <vantage/base/options_fwd.hpp>
 #include <vantage/base/result.hpp>
 #include <vantage/mapping/color_octree.hpp>
 #include <vantage/mapping/panorama.hpp>
@@ -20,6 +21,9 @@ struct PointCloudOptions {
   int pixel_stride = 1;     ///< every stride-th pixel in both directions
   double max_range = 0.0;   ///< metres of 3D range from the centre; 0 = all
   double voxel_size = 0.0;  ///< metres; > 0 averages the points of each voxel (PCL VoxelGrid)
+
+  /// Each option with its range, unit and description; panorama_cloud() checks them at use.
+  static const options::Schema<PointCloudOptions>& schema();
 };
 
 /// The panorama's points in its frame_id, filtered as the options say.

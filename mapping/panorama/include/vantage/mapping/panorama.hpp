@@ -22,6 +22,7 @@
 #include <opencv2/core.hpp>
 
 #include <vantage/base/camera_model.hpp>
+#include <vantage/base/options_fwd.hpp>
 #include <vantage/base/result.hpp>
 #include <vantage/base/time.hpp>
 
@@ -98,6 +99,10 @@ struct PanoramaOptions {
   /// Fill pixels without samples whose two horizontal or two vertical neighbours agree.
   bool fill_holes = true;
   std::string frame_id = "map";
+
+  /// Each option with its range, unit and description (frame_id is the caller's: not among
+  /// them); the cross-field check is validate() below.
+  static const options::Schema<PanoramaOptions>& schema();
 };
 
 Result<void, PanoramaError> validate(const PanoramaOptions& options);

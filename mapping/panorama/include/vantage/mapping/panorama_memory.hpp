@@ -7,6 +7,7 @@
 
 #include <Eigen/Geometry>
 
+#include <vantage/base/options_fwd.hpp>
 #include <vantage/base/result.hpp>
 #include <vantage/mapping/panorama.hpp>
 
@@ -22,6 +23,10 @@ struct VoxelComparisonOptions {
   std::size_t sparse_voxel_bytes = 16;
   /// Also PNG-encode every panorama (as save_panorama does) and report those bytes.
   bool encode_png = false;
+
+  /// voxel_size and encode_png with their ranges and descriptions (the voxel byte counts are
+  /// the model's, not options a user sets).
+  static const options::Schema<VoxelComparisonOptions>& schema();
 };
 
 struct MemoryComparison {

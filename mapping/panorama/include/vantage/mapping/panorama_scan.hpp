@@ -5,6 +5,7 @@
 
 #include <limits>
 
+#include <vantage/base/options_fwd.hpp>
 #include <vantage/base/planar_scan.hpp>
 #include <vantage/base/pose2.hpp>
 #include <vantage/base/result.hpp>
@@ -20,6 +21,11 @@ struct PanoramaScanOptions {
   int columns_per_beam = 4;
   double range_min = 0.45;  ///< metres (the seed's depth-scan limits)
   double range_max = 5.0;
+
+  /// Each option with its range, unit and description; to_planar_scan() checks the rest
+  /// (range_min < range_max, elevation_min <= elevation_max, columns_per_beam dividing the
+  /// panorama's columns).
+  static const options::Schema<PanoramaScanOptions>& schema();
 };
 
 /// Beam i points at -pi + (i + 0.5) * columns_per_beam * step (counter-clockwise, panorama

@@ -19,6 +19,7 @@
 #include <opencv2/core/mat.hpp>
 
 #include <vantage/base/camera_model.hpp>
+#include <vantage/base/options_fwd.hpp>
 #include <vantage/base/planar_scan.hpp>
 #include <vantage/base/result.hpp>
 #include <vantage/base/time.hpp>
@@ -37,6 +38,11 @@ struct DepthToScanOptions {
   double range_max = 10.0;   ///< metres
   int scan_height = 1;       ///< image rows used, centred on cy
   std::string output_frame = "camera_depth_frame";
+
+  /// Ranges (schema()), then range_min < range_max and a frame name.
+  Result<void, DepthToScanError> validate() const;
+  /// Each option with its range, unit and description.
+  static const options::Schema<DepthToScanOptions>& schema();
 };
 
 struct DepthScan {

@@ -7,6 +7,7 @@
 #include <optional>
 #include <string_view>
 
+#include <vantage/base/options_fwd.hpp>
 #include <vantage/base/pose2.hpp>
 #include <vantage/base/result.hpp>
 #include <vantage/base/yaml_reader.hpp>
@@ -103,6 +104,9 @@ struct SlamOptions {
 
   /// Checks ranges and consistency; the message names the option.
   SlamResult<void> validate() const;
+  /// Each option under its gmapping name with its range, unit and description; max_range and
+  /// max_urange (unset by default) are not among them.
+  static const options::Schema<SlamOptions>& schema();
 };
 
 /// Reads options from a YAML map with gmapping's parameter names (particles, delta,
