@@ -1,3 +1,7 @@
+# The module's message conversions (vantage::mapping_convert), for its components and for those
+# of other modules that read angle grids and panoramas.
+add_subdirectory(convert)
+
 # The mapping components: SLAM, depth to scan, the angle-grid mapper, panorama capture and the
 # 3D map, in one plugin. The headers under include/ are for tests that need a component's class.
 vantage_component_library(vantage_mapping_components
@@ -18,7 +22,7 @@ vantage_component_library(vantage_mapping_components
     vantage::angle_grid
     vantage::panorama
     vantage::map3d
-    vantage::convert_mapping
+    vantage::mapping_convert
     vantage::tf
 )
 target_include_directories(vantage_mapping_components PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

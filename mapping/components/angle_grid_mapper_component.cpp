@@ -2,12 +2,12 @@
 #include <cmath>
 
 #include <vantage/component.hpp>
-#include <vantage/convert/angle_grid.hpp>
 #include <vantage/convert/geometry.hpp>
 #include <vantage/convert/laser_scan.hpp>
 #include <vantage/convert/occupancy_grid.hpp>
-#include <vantage/convert/panorama.hpp>
 #include <vantage/mapping/components/angle_grid_mapper.hpp>
+#include <vantage/mapping/convert/angle_grid.hpp>
+#include <vantage/mapping/convert/panorama.hpp>
 #include <vantage/qos.hpp>
 
 #include "parameters.hpp"

@@ -31,7 +31,7 @@
 #include <vantage/component.hpp>
 #include <vantage/convert/geometry.hpp>
 #include <vantage/convert/image.hpp>
-#include <vantage/convert/panorama.hpp>
+#include <vantage/mapping/convert/panorama.hpp>
 #include <vantage/mapping/panorama.hpp>
 #include <vantage/mapping/panorama_io.hpp>
 #include <vantage/qos.hpp>

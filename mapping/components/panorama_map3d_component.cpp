@@ -22,8 +22,8 @@
 
 #include <vantage/component.hpp>
 #include <vantage/convert/geometry.hpp>
-#include <vantage/convert/panorama.hpp>
 #include <vantage/mapping/color_octree.hpp>
+#include <vantage/mapping/convert/panorama.hpp>
 #include <vantage/mapping/panorama_memory.hpp>
 #include <vantage/mapping/point_cloud.hpp>
 #include <vantage/qos.hpp>

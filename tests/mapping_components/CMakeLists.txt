@@ -16,7 +16,7 @@ vantage_test(vantage_mapping_components_test
     vantage_mapping_components
     vantage::runtime
     vantage::tf
-    vantage::convert_mapping
+    vantage::mapping_convert
     vantage::sim
     vantage::angle_grid
     vantage::panorama

@@ -10,13 +10,13 @@
 #include <gtest/gtest.h>
 
 #include <vantage/container.hpp>
-#include <vantage/convert/angle_grid.hpp>
 #include <vantage/convert/geometry.hpp>
 #include <vantage/convert/occupancy_grid.hpp>
-#include <vantage/convert/panorama.hpp>
 #include <vantage/executor.hpp>
 #include <vantage/mapping/angle_grid_follower.hpp>
 #include <vantage/mapping/components/angle_grid_mapper.hpp>
+#include <vantage/mapping/convert/angle_grid.hpp>
+#include <vantage/mapping/convert/panorama.hpp>
 
 #include "component_test_support.hpp"
 #include "sim_robot.hpp"

@@ -1,4 +1,4 @@
-// vantage::convert_mapping: angle-grid updates and panoramas survive the trip through their
+// vantage::mapping_convert: angle-grid updates and panoramas survive the trip through their
 // messages exactly, and malformed messages are refused with a reason.
 
 #include <cmath>
@@ -6,9 +6,9 @@
 
 #include <gtest/gtest.h>
 
-#include <vantage/convert/angle_grid.hpp>
 #include <vantage/convert/geometry.hpp>
-#include <vantage/convert/panorama.hpp>
+#include <vantage/mapping/convert/angle_grid.hpp>
+#include <vantage/mapping/convert/panorama.hpp>
 
 namespace vantage::convert {
 namespace {

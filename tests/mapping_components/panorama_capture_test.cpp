@@ -14,8 +14,8 @@
 
 #include <vantage/component.hpp>
 #include <vantage/convert/geometry.hpp>
-#include <vantage/convert/panorama.hpp>
 #include <vantage/executor.hpp>
+#include <vantage/mapping/convert/panorama.hpp>
 #include <vantage/mapping/panorama_io.hpp>
 
 #include "component_test_support.hpp"

@@ -13,8 +13,8 @@
 #include <octomap/AbstractOcTree.h>
 #include <octomap/ColorOcTree.h>
 
-#include <vantage/convert/panorama.hpp>
 #include <vantage/executor.hpp>
+#include <vantage/mapping/convert/panorama.hpp>
 #include <vantage/mapping/panorama.hpp>
 #include <vantage/mapping/panorama_io.hpp>
 #include <vantage/sim/camera.hpp>

@@ -2,7 +2,7 @@
 // vantage_msgs/Panorama <-> vantage::mapping::Panorama: capture window (header.stamp = first
 // frame, end_stamp = last frame), pose of the panorama frame in header.frame_id, cylindrical
 // projection, colour (rgb8) and depth (16UC1, cylinder distance in mm). Target
-// vantage::convert_mapping (built with the mapping module).
+// vantage::mapping_convert.
 
 #include <cstdint>
 

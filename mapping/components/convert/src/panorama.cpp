@@ -2,7 +2,7 @@
 
 #include <vantage/convert/geometry.hpp>
 #include <vantage/convert/image.hpp>
-#include <vantage/convert/panorama.hpp>
+#include <vantage/mapping/convert/panorama.hpp>
 
 namespace vantage::convert {
 

@@ -1,7 +1,7 @@
 #pragma once
 // vantage_msgs/AngleGrid <-> vantage::mapping::AngleGridUpdate: the tiles of an angle-enhanced
 // occupancy grid (layout, update number, full or incremental), log-odds in quanta. Target
-// vantage::convert_mapping (built with the mapping module).
+// vantage::mapping_convert.
 
 #include <string>
 

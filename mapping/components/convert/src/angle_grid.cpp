@@ -1,8 +1,8 @@
 #include <bit>
 #include <cmath>
 
-#include <vantage/convert/angle_grid.hpp>
 #include <vantage/convert/geometry.hpp>
+#include <vantage/mapping/convert/angle_grid.hpp>
 
 namespace vantage::convert {
 
