@@ -1,6 +1,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include <vantage/base/options.hpp>
 #include <vantage/component.hpp>
 #include <vantage/convert/geometry.hpp>
 #include <vantage/convert/laser_scan.hpp>
@@ -8,9 +9,8 @@
 #include <vantage/mapping/components/angle_grid_mapper.hpp>
 #include <vantage/mapping/convert/angle_grid.hpp>
 #include <vantage/mapping/convert/panorama.hpp>
+#include <vantage/option_binding.hpp>
 #include <vantage/qos.hpp>
-
-#include "parameters.hpp"
 
 namespace vantage::mapping {
 
@@ -23,112 +23,129 @@ bool is_power_of_ten(std::uint64_t n) {
   return n == 1;
 }
 
+// The mapper's parameters: the grid's options under their own names (the ranges bounded to
+// 1 km, 30 m by default), the planar scan of panoramas as panorama_<option>, and the node's
+// frames, inputs and publication periods.
+struct MapperOptions {
+  AngleGridOptions grid{.max_range = 30.0, .max_clearing_range = 30.0};
+  std::string map_frame = "map";
+  std::string base_frame = "base_link";
+  double footprint_radius = 0.2;
+  std::int64_t scan_decimation = 1;
+  double transform_timeout_s = 0.5;
+  bool use_scan = true;
+  bool use_panorama = true;
+  PanoramaScanOptions panorama_scan;
+  double update_period_s = 0.5;
+  double full_period_s = 5.0;
+  double flat_period_s = 1.0;
+
+  Result<void, AngleGridError> validate() const {
+    using E = AngleGridError;
+    const PanoramaScanOptions& p = panorama_scan;
+    if (!(p.range_min < p.range_max)) {
+      return fail(E::kInvalidOptions,
+                  "panorama_range_min ({}) must be less than panorama_range_max ({})", p.range_min,
+                  p.range_max);
+    }
+    if (!(p.elevation_min <= p.elevation_max)) {
+      return fail(E::kInvalidOptions,
+                  "panorama_elevation_min ({}) must not exceed panorama_elevation_max ({})",
+                  p.elevation_min, p.elevation_max);
+    }
+    if (full_period_s < update_period_s) {
+      return fail(E::kInvalidOptions, "full_period_s ({}) must be at least update_period_s ({})",
+                  full_period_s, update_period_s);
+    }
+    if (map_frame.empty() || base_frame.empty()) {
+      return fail(E::kInvalidOptions, "map_frame and base_frame must not be empty");
+    }
+    return {};
+  }
+
+  static const options::Schema<MapperOptions>& schema() {
+    using O = MapperOptions;
+    static const options::Schema<O> s = [] {
+      options::Schema<O> s;
+      s.nest("", &O::grid, AngleGridOptions::schema())
+          .without("max_range")
+          .without("max_clearing_range")
+          .add_real<double>(
+              "max_range", [](auto& o) -> auto& { return o.grid.max_range; }, {0.1, 1000.0}, "m",
+              "Longer readings clear up to it and mark no occupied cell")
+          .add_real<double>(
+              "max_clearing_range", [](auto& o) -> auto& { return o.grid.max_clearing_range; },
+              {0.0, 1000.0}, "m",
+              "A beam without return clears up to it (bounded by the scan's range_max); 0 = none")
+          .add("map_frame", &O::map_frame, "Frame of the grid")
+          .add("base_frame", &O::base_frame, "Robot frame whose footprint is forced free")
+          .add("footprint_radius", &O::footprint_radius, {0.0, 5.0}, "m",
+               "Radius around base_frame forced free at each scan; 0 = off")
+          .add("scan_decimation", &O::scan_decimation, {1, 1000}, "",
+               "Insert every n-th scan of `scan`")
+          .add("transform_timeout_s", &O::transform_timeout_s, {0.0, 30.0}, "s",
+               "Time a scan waits for its map_frame transform before it is dropped")
+          .add("use_scan", &O::use_scan, "Insert laser scans from `scan`")
+          .add("use_panorama", &O::use_panorama, "Insert the horizon of panoramas from `panorama`");
+      // The planar scan's options, named panorama_<option> here.
+      const options::Schema<PanoramaScanOptions>& scan = PanoramaScanOptions::schema();
+      const options::Field* f = scan.find("elevation_min");
+      s.add_real<double>(
+          "panorama_elevation_min", [](auto& o) -> auto& { return o.panorama_scan.elevation_min; },
+          *f->real_range, f->unit, f->description);
+      f = scan.find("elevation_max");
+      s.add_real<double>(
+          "panorama_elevation_max", [](auto& o) -> auto& { return o.panorama_scan.elevation_max; },
+          *f->real_range, f->unit, f->description);
+      f = scan.find("columns_per_beam");
+      s.add_integer<int>(
+          "panorama_columns_per_beam",
+          [](auto& o) -> auto& { return o.panorama_scan.columns_per_beam; }, *f->integer_range,
+          f->unit, f->description);
+      f = scan.find("range_min");
+      s.add_real<double>(
+          "panorama_range_min", [](auto& o) -> auto& { return o.panorama_scan.range_min; },
+          *f->real_range, f->unit, f->description);
+      f = scan.find("range_max");
+      s.add_real<double>(
+          "panorama_range_max", [](auto& o) -> auto& { return o.panorama_scan.range_max; },
+          *f->real_range, f->unit, f->description);
+      s.add("update_period_s", &O::update_period_s, {0.01, 60.0}, "s",
+            "Time between incremental updates on angle_grid (when the grid changed)")
+          .add("full_period_s", &O::full_period_s, {0.1, 3600.0}, "s",
+               "Time between full snapshots on angle_grid/full")
+          .add("flat_period_s", &O::flat_period_s, {1.0, 3600.0}, "s",
+               "Time between flattened grids on angle_grid/flat (when the grid changed)");
+      return s;
+    }();
+    return s;
+  }
+};
+
 }  // namespace
 
 AngleGridMapper::AngleGridMapper(const NodeOptions& options) : Node("angle_grid_mapper", options) {
-  using detail::declare_bool;
-  using detail::declare_double;
-  using detail::declare_int;
-  using detail::declare_string;
-
-  AngleGridOptions grid;
-  grid.bins = static_cast<int>(declare_int(*this, "bins", grid.bins, 1, 360,
-                                           "Angular bins per cell, evenly dividing 360 degrees "
-                                           "(1 = a plain occupancy grid)"));
-  grid.resolution =
-      declare_double(*this, "resolution", grid.resolution, 0.005, 10.0, "Cell edge, metres");
-  grid.origin.x() = declare_double(*this, "origin_x", 0.0, -1e6, 1e6,
-                                   "Lattice anchor x in map_frame, metres (corner of cell 0, 0)");
-  grid.origin.y() = declare_double(*this, "origin_y", 0.0, -1e6, 1e6,
-                                   "Lattice anchor y in map_frame, metres (corner of cell 0, 0)");
-  grid.tile_size = static_cast<int>(
-      declare_int(*this, "tile_size", grid.tile_size, 4, 256,
-                  "Cells per side of the tiles exchanged on angle_grid (a power of two)"));
-  grid.log_odds_hit = declare_double(*this, "log_odds_hit", grid.log_odds_hit, 0.0, 20.0,
-                                     "Log-odds added to the seen bin of a beam's end cell");
-  grid.log_odds_miss = declare_double(*this, "log_odds_miss", grid.log_odds_miss, -20.0, 0.0,
-                                      "Log-odds added to every bin of a traversed cell");
-  grid.log_odds_min =
-      declare_double(*this, "log_odds_min", grid.log_odds_min, -100.0, 0.0, "Lower clamp");
-  grid.log_odds_max =
-      declare_double(*this, "log_odds_max", grid.log_odds_max, 0.0, 100.0, "Upper clamp");
-  grid.log_odds_quantum =
-      declare_double(*this, "log_odds_quantum", grid.log_odds_quantum, 1e-4, 1.0,
-                     "Storage step of log-odds (values are int8 multiples of it)");
-  grid.max_range =
-      declare_double(*this, "max_range", 30.0, 0.1, 1000.0,
-                     "Metres; longer readings clear up to it and mark no occupied cell");
-  grid.max_clearing_range = declare_double(
-      *this, "max_clearing_range", 30.0, 0.0, 1000.0,
-      "Metres a beam without return clears (bounded by the scan's range_max); 0 = none");
-
-  map_frame_ = declare_string(*this, "map_frame", "map", "Frame of the grid");
-  base_frame_ = declare_string(*this, "base_frame", "base_link",
-                               "Robot frame whose footprint is forced free");
-  footprint_radius_ = declare_double(*this, "footprint_radius", 0.2, 0.0, 5.0,
-                                     "Metres around base_frame forced free at each scan; 0 = "
-                                     "off");
-  scan_decimation_ =
-      declare_int(*this, "scan_decimation", 1, 1, 1000, "Insert every n-th scan of `scan`");
-  transform_timeout_ = from_seconds(
-      declare_double(*this, "transform_timeout_s", 0.5, 0.0, 30.0,
-                     "Seconds a scan waits for its map_frame transform before it is dropped"));
-  const bool use_scan = declare_bool(*this, "use_scan", true, "Insert laser scans from `scan`");
-  const bool use_panorama =
-      declare_bool(*this, "use_panorama", true, "Insert the horizon of panoramas from `panorama`");
-  panorama_scan_.elevation_min =
-      declare_double(*this, "panorama_elevation_min", panorama_scan_.elevation_min, -1.4, 1.4,
-                     "Radians; lowest row elevation of a panorama's planar scan");
-  panorama_scan_.elevation_max =
-      declare_double(*this, "panorama_elevation_max", panorama_scan_.elevation_max, -1.4, 1.4,
-                     "Radians; highest row elevation of a panorama's planar scan");
-  panorama_scan_.columns_per_beam = static_cast<int>(
-      declare_int(*this, "panorama_columns_per_beam", panorama_scan_.columns_per_beam, 1, 4096,
-                  "Panorama columns per beam (must divide the panorama's columns)"));
-  panorama_scan_.range_min = declare_double(*this, "panorama_range_min", panorama_scan_.range_min,
-                                            0.0, 100.0, "Metres; nearer depths are ignored");
-  panorama_scan_.range_max = declare_double(*this, "panorama_range_max", panorama_scan_.range_max,
-                                            0.01, 100.0, "Metres; farther depths clear up to it");
-  const double update_period =
-      declare_double(*this, "update_period_s", 0.5, 0.01, 60.0,
-                     "Seconds between incremental updates on angle_grid (when the grid changed)");
-  const double full_period = declare_double(*this, "full_period_s", 5.0, 0.1, 3600.0,
-                                            "Seconds between full snapshots on angle_grid/full");
-  const double flat_period =
-      declare_double(*this, "flat_period_s", 1.0, 1.0, 3600.0,
-                     "Seconds between flattened grids on angle_grid/flat (when the grid changed)");
-
-  bool ok = true;
-  if (auto valid = validate(grid); !valid) {
-    report_configuration_error(valid.error().message);
-    ok = false;
+  // Read-only: the grid's layout and the publication timers are fixed once made.
+  const auto bound = vantage::bind(*this, "", MapperOptions::schema());
+  if (!bound) return;
+  const MapperOptions o = bound->get();
+  map_frame_ = o.map_frame;
+  base_frame_ = o.base_frame;
+  footprint_radius_ = o.footprint_radius;
+  scan_decimation_ = o.scan_decimation;
+  transform_timeout_ = from_seconds(o.transform_timeout_s);
+  panorama_scan_ = o.panorama_scan;
+  auto grid = AngleGrid::create(o.grid);
+  if (!grid) {
+    report_configuration_error(grid.error().message);
+    return;
   }
-  if (!(panorama_scan_.range_min < panorama_scan_.range_max)) {
-    report_configuration_error(
-        fmt::format("panorama_range_min ({}) must be less than panorama_range_max ({})",
-                    panorama_scan_.range_min, panorama_scan_.range_max));
-    ok = false;
-  }
-  if (!(panorama_scan_.elevation_min <= panorama_scan_.elevation_max)) {
-    report_configuration_error(
-        fmt::format("panorama_elevation_min ({}) must not exceed panorama_elevation_max ({})",
-                    panorama_scan_.elevation_min, panorama_scan_.elevation_max));
-    ok = false;
-  }
-  if (full_period < update_period) {
-    report_configuration_error(fmt::format(
-        "full_period_s ({}) must be at least update_period_s ({})", full_period, update_period));
-    ok = false;
-  }
-  if (map_frame_.empty() || base_frame_.empty()) {
-    report_configuration_error("map_frame and base_frame must not be empty");
-    ok = false;
-  }
-  if (!ok) return;
-  grid_ = std::move(*AngleGrid::create(grid));
+  grid_ = std::move(*grid);
 
   listener_ = std::make_unique<tf::TransformListener>(*this, buffer_);
   // Updates of the last two full periods stay available to late joiners.
+  const double update_period = o.update_period_s, full_period = o.full_period_s,
+               flat_period = o.flat_period_s;
   const auto history = static_cast<std::size_t>(
       std::clamp(std::ceil(2.0 * full_period / update_period) + 2.0, 2.0, 1000.0));
   update_publisher_ = create_publisher<vantage_msgs::msg::AngleGrid>(
@@ -137,12 +154,12 @@ AngleGridMapper::AngleGridMapper(const NodeOptions& options) : Node("angle_grid_
       create_publisher<vantage_msgs::msg::AngleGrid>("angle_grid/full", QoS::latched());
   flat_publisher_ =
       create_publisher<nav_msgs::msg::OccupancyGrid>("angle_grid/flat", QoS::latched());
-  if (use_scan) {
+  if (o.use_scan) {
     scan_subscription_ = create_subscription<sensor_msgs::msg::LaserScan>(
         "scan", QoS::sensor_data(),
         [this](std::shared_ptr<const sensor_msgs::msg::LaserScan> m) { on_scan(std::move(m)); });
   }
-  if (use_panorama) {
+  if (o.use_panorama) {
     panorama_subscription_ = create_subscription<vantage_msgs::msg::Panorama>(
         "panorama", QoS{}.reliable().keep_last(4),
         [this](const vantage_msgs::msg::Panorama& m) { on_panorama(m); });
@@ -154,8 +171,8 @@ AngleGridMapper::AngleGridMapper(const NodeOptions& options) : Node("angle_grid_
   logger().info(
       "angle grid: {} bins, {} m cells, tiles of {} in '{}'; updates every {} s, snapshots every "
       "{} s (history {}), flat grid every {} s",
-      grid.bins, grid.resolution, grid.tile_size, map_frame_, update_period, full_period, history,
-      flat_period);
+      o.grid.bins, o.grid.resolution, o.grid.tile_size, map_frame_, update_period, full_period,
+      history, flat_period);
 }
 
 void AngleGridMapper::on_scan(std::shared_ptr<const sensor_msgs::msg::LaserScan> scan) {

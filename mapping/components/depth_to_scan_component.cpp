@@ -6,9 +6,11 @@
 //             camera/rgb/camera_info (the intrinsics the depth is registered to), sensor data QoS
 // Publishes   scan (sensor_msgs/LaserScan, sensor data QoS, frame output_frame, the image's
 //             stamp); one scan per depth image once camera info has arrived
+// Parameters set at run time apply from the next depth image.
 
 #include <cstdint>
 #include <memory>
+#include <mutex>
 #include <optional>
 #include <string>
 
@@ -16,6 +18,7 @@
 #include <vantage/convert/geometry.hpp>
 #include <vantage/convert/image.hpp>
 #include <vantage/convert/laser_scan.hpp>
+#include <vantage/option_binding.hpp>
 #include <vantage/qos.hpp>
 #include <vantage/slam/depth_to_scan.hpp>
 
@@ -28,30 +31,12 @@ namespace vantage::mapping {
 class DepthToScan : public Node {
  public:
   explicit DepthToScan(const NodeOptions& options) : Node("depth_to_scan", options) {
-    slam::DepthToScanOptions o;
-    ParameterDescriptor height_d;
-    height_d.description = "Image rows used for the scan, centred on the principal point";
-    height_d.integer_range = IntegerRange{1, 10000, 0};
-    o.scan_height =
-        static_cast<int>(declare_parameter<std::int64_t>("scan_height", o.scan_height, height_d));
-    ParameterDescriptor time_d;
-    time_d.description = "Seconds between scans (LaserScan.scan_time)";
-    time_d.floating_point_range = FloatingPointRange{0.0, 10.0, 0.0};
-    o.scan_time = declare_parameter<double>("scan_time", o.scan_time, time_d);
-    ParameterDescriptor min_d;
-    min_d.description = "Shortest range kept, metres";
-    min_d.floating_point_range = FloatingPointRange{0.0, 1000.0, 0.0};
-    o.range_min = declare_parameter<double>("range_min", o.range_min, min_d);
-    ParameterDescriptor max_d;
-    max_d.description = "Longest range kept, metres";
-    max_d.floating_point_range = FloatingPointRange{0.0, 1000.0, 0.0};
-    o.range_max = declare_parameter<double>("range_max", o.range_max, max_d);
-    ParameterDescriptor frame_d;
-    frame_d.description =
-        "Frame of the scan: at the optical centre, x along the optical axis, z up";
-    o.output_frame = declare_parameter<std::string>("output_frame", o.output_frame, frame_d);
-
-    auto converter = slam::DepthToScan::create(o);
+    // Settable at run time: the next depth image is converted with the new options.
+    options_ =
+        vantage::bind(*this, "", slam::DepthToScanOptions::schema(), slam::DepthToScanOptions{},
+                      [this](const slam::DepthToScanOptions& o) { use(o); });
+    if (!options_) return;
+    auto converter = slam::DepthToScan::create(options_->get());
     if (!converter) {
       report_configuration_error(converter.error().message);
       return;
@@ -71,6 +56,17 @@ class DepthToScan : public Node {
   }
 
  private:
+  // Converts with `options` from the next image on (the binder checked them as create() does).
+  void use(const slam::DepthToScanOptions& options) {
+    auto converter = slam::DepthToScan::create(options);
+    if (!converter) {
+      logger().error("options not applied: {}", converter.error().message);
+      return;
+    }
+    const std::lock_guard lock(mutex_);
+    converter_.emplace(std::move(*converter));
+  }
+
   void on_depth(const sensor_msgs::msg::Image& msg) {
     if (!camera_) {
       warn("depth image before any camera info: skipped");
@@ -81,7 +77,10 @@ class DepthToScan : public Node {
       warn("depth image with encoding '" + msg.encoding() + "' skipped: " + depth.error().message);
       return;
     }
-    auto scan = converter_->convert(*depth, *camera_, convert::from_msg(msg.header().stamp()));
+    Result<slam::DepthScan, slam::DepthToScanError> scan = [&] {
+      const std::lock_guard lock(mutex_);
+      return converter_->convert(*depth, *camera_, convert::from_msg(msg.header().stamp()));
+    }();
     if (!scan) {
       warn(scan.error().message);
       return;
@@ -97,7 +96,9 @@ class DepthToScan : public Node {
     }
   }
 
+  std::mutex mutex_;  // converter_ is replaced when a parameter changes
   std::optional<slam::DepthToScan> converter_;
+  std::optional<BoundOptions<slam::DepthToScanOptions>> options_;
   std::optional<PinholeCamera> camera_;
   std::uint64_t problems_ = 0;
   std::shared_ptr<Publisher<sensor_msgs::msg::LaserScan>> scan_pub_;

@@ -19,6 +19,7 @@
 // accepted, then DONE (the panorama is on `panorama`) or FAILED with the reason: no frame could
 // be stitched for frame_timeout_s (no camera, or no transform), the turn took longer than
 // capture_timeout_s, or a frame the builder rejects. A failed capture stops the base too.
+// Parameters set at run time (all but control_period_s) apply from the next capture.
 
 #include <cmath>
 #include <deque>
@@ -28,17 +29,18 @@
 #include <optional>
 #include <string>
 
+#include <vantage/base/options.hpp>
 #include <vantage/component.hpp>
 #include <vantage/convert/geometry.hpp>
 #include <vantage/convert/image.hpp>
 #include <vantage/mapping/convert/panorama.hpp>
 #include <vantage/mapping/panorama.hpp>
 #include <vantage/mapping/panorama_io.hpp>
+#include <vantage/option_binding.hpp>
 #include <vantage/qos.hpp>
 #include <vantage/tf/transform_buffer.hpp>
 #include <vantage/tf/transform_listener.hpp>
 
-#include "parameters.hpp"
 #include <geometry_msgs/msg/twist.hpp>
 #include <sensor_msgs/msg/camera_info.hpp>
 #include <sensor_msgs/msg/image.hpp>
@@ -63,6 +65,56 @@ constexpr double kMaxSpeed = 3.0;        // rad/s
 double horizontal_fov(const PinholeCamera& c) {
   return std::atan((c.cx + 0.5) / c.fx) + std::atan((c.width - 0.5 - c.cx) / c.fx);
 }
+
+// The capture's parameters: the turn, the frames, the panorama's options under their own names
+// (its frame_id is map_frame), the timeouts and the output folder.
+struct CaptureOptions {
+  double angular_speed = 0.25;
+  double control_period_s = 0.05;
+  std::string map_frame = "map";
+  std::string base_frame = "base_link";
+  PanoramaOptions panorama;
+  double sweep_margin = 0.05;
+  double frame_timeout_s = 3.0;
+  double transform_timeout_s = 1.0;
+  double capture_timeout_s = 0.0;
+  std::string output_directory;
+
+  Result<void, PanoramaError> validate() const {
+    if (map_frame.empty() || base_frame.empty()) {
+      return fail(PanoramaError::kInvalidOptions, "map_frame and base_frame must not be empty");
+    }
+    return {};
+  }
+
+  static const options::Schema<CaptureOptions>& schema() {
+    using O = CaptureOptions;
+    static const options::Schema<O> s = [] {
+      constexpr double kPi = std::numbers::pi;
+      options::Schema<O> s;
+      s.add("angular_speed", &O::angular_speed, {kMinSpeed, kMaxSpeed}, "rad/s",
+            "Speed of the turn when a request asks for 0 (the seed's)")
+          .add("control_period_s", &O::control_period_s, {0.005, 0.4}, "s",
+               "Time between cmd_vel messages while turning (below the base's command timeout)")
+          .read_only()
+          .add("map_frame", &O::map_frame, "Frame of the panorama poses")
+          .add("base_frame", &O::base_frame, "Robot frame; its origin is the rotation axis")
+          .nest("", &O::panorama, PanoramaOptions::schema())
+          .add("sweep_margin", &O::sweep_margin, {0.0, kPi}, "rad",
+               "Turn beyond 2 pi plus the camera's field of view")
+          .add("frame_timeout_s", &O::frame_timeout_s, {0.1, 600.0}, "s",
+               "Time without a stitched frame (no camera, no transform) before a capture fails")
+          .add("transform_timeout_s", &O::transform_timeout_s, {0.0, 30.0}, "s",
+               "Time a frame waits for its transform before it is dropped")
+          .add("capture_timeout_s", &O::capture_timeout_s, {0.0, 3600.0}, "s",
+               "Time a capture may take; 0 = 2 (3 pi + sweep_margin) / speed + frame_timeout_s")
+          .add("output_directory", &O::output_directory,
+               "Folder for the panorama files; \"\" = none");
+      return s;
+    }();
+    return s;
+  }
+};
 
 }  // namespace
 
@@ -92,16 +144,11 @@ class PanoramaCapture : public Node {
   void publish_status(std::uint8_t state, const std::string& message,
                       const std::string& files = "");
 
-  // Configuration.
-  double default_speed_ = 0.25;
-  Duration control_period_{0};
-  std::string map_frame_;
-  std::string base_frame_;
-  PanoramaOptions panorama_options_;
-  double sweep_margin_ = 0.0;
+  // Configuration: the parameters as they are now, and as the latest capture took them.
+  std::optional<BoundOptions<CaptureOptions>> options_;
+  CaptureOptions config_;
   Duration frame_timeout_{0};
   Duration transform_timeout_{0};
-  double capture_timeout_s_ = 0.0;
   std::filesystem::path output_directory_;
 
   tf::TransformBuffer buffer_;
@@ -134,63 +181,12 @@ class PanoramaCapture : public Node {
 };
 
 PanoramaCapture::PanoramaCapture(const NodeOptions& options) : Node("panorama_capture", options) {
-  using detail::declare_bool;
-  using detail::declare_double;
-  using detail::declare_int;
-  using detail::declare_string;
-  constexpr double kPi = std::numbers::pi;
-  default_speed_ = declare_double(*this, "angular_speed", 0.25, kMinSpeed, kMaxSpeed,
-                                  "rad/s of the turn when a request asks for 0 (the seed's)");
-  control_period_ = from_seconds(
-      declare_double(*this, "control_period_s", 0.05, 0.005, 0.4,
-                     "Seconds between cmd_vel messages while turning (below the base's "
-                     "command timeout)"));
-  map_frame_ = declare_string(*this, "map_frame", "map", "Frame of the panorama poses");
-  base_frame_ = declare_string(*this, "base_frame", "base_link",
-                               "Robot frame; its origin is the rotation axis");
-  PanoramaOptions& p = panorama_options_;
-  p.columns = static_cast<int>(
-      declare_int(*this, "columns", p.columns, 8, 65536, "Panorama pixels over 360 degrees"));
-  p.elevation_min = declare_double(*this, "elevation_min", p.elevation_min, -1.4, 1.4,
-                                   "Radians; lower edge of the panorama");
-  p.elevation_max = declare_double(*this, "elevation_max", p.elevation_max, -1.4, 1.4,
-                                   "Radians; upper edge of the panorama");
-  p.min_depth = declare_double(*this, "min_depth", p.min_depth, 0.0, 30.0,
-                               "Metres along the optical axis; nearer readings are dropped");
-  p.max_depth = declare_double(*this, "max_depth", p.max_depth, 0.0, 30.0,
-                               "Metres along the optical axis; farther readings are dropped");
-  p.fusion_tolerance =
-      declare_double(*this, "fusion_tolerance", p.fusion_tolerance, 0.0, 0.49,
-                     "Relative depth band within which samples of one panorama pixel are averaged");
-  p.min_frame_spacing = declare_double(*this, "min_frame_spacing", p.min_frame_spacing, 0.0, kPi,
-                                       "Radians of camera yaw between stitched frames (0 = all)");
-  p.fill_holes = declare_bool(*this, "fill_holes", p.fill_holes,
-                              "Fill single-pixel gaps between two agreeing neighbours");
-  sweep_margin_ = declare_double(*this, "sweep_margin", 0.05, 0.0, kPi,
-                                 "Radians turned beyond 2 pi plus the camera's field of view");
-  frame_timeout_ = from_seconds(declare_double(
-      *this, "frame_timeout_s", 3.0, 0.1, 600.0,
-      "Seconds without a stitched frame (no camera, no transform) before a capture fails"));
-  transform_timeout_ =
-      from_seconds(declare_double(*this, "transform_timeout_s", 1.0, 0.0, 30.0,
-                                  "Seconds a frame waits for its transform before it is dropped"));
-  capture_timeout_s_ = declare_double(
-      *this, "capture_timeout_s", 0.0, 0.0, 3600.0,
-      "Seconds a capture may take; 0 = 2 (3 pi + sweep_margin) / speed + frame_timeout_s");
-  output_directory_ =
-      declare_string(*this, "output_directory", "", "Folder for the panorama files; \"\" = none");
-  p.frame_id = map_frame_;
-
-  bool ok = true;
-  if (auto valid = validate(p); !valid) {
-    report_configuration_error(valid.error().message);
-    ok = false;
-  }
-  if (map_frame_.empty() || base_frame_.empty()) {
-    report_configuration_error("map_frame and base_frame must not be empty");
-    ok = false;
-  }
-  if (!ok) return;
+  options_ = vantage::bind(*this, "", CaptureOptions::schema(), CaptureOptions{},
+                           [this](const CaptureOptions&) {
+                             logger().info("parameters changed; they apply from the next capture");
+                           });
+  if (!options_) return;
+  config_ = options_->get();
 
   listener_ = std::make_unique<tf::TransformListener>(*this, buffer_);
   cmd_publisher_ = create_publisher<geometry_msgs::msg::Twist>("cmd_vel", QoS::default_qos());
@@ -199,9 +195,10 @@ PanoramaCapture::PanoramaCapture(const NodeOptions& options) : Node("panorama_ca
   status_publisher_ = create_publisher<Status>("panorama/status", QoS::latched());
   service_ = create_service<vantage_msgs::srv::CapturePanorama>(
       "~/capture", [this](const auto& request, auto& response) { on_capture(request, response); });
-  control_timer_ = create_timer(control_period_, [this] { on_control(); });
-  logger().info("panorama capture ready: {} columns, {:.2f} rad/s by default, files {}", p.columns,
-                default_speed_, output_directory_.empty() ? "off" : output_directory_.string());
+  control_timer_ = create_timer(from_seconds(config_.control_period_s), [this] { on_control(); });
+  logger().info("panorama capture ready: {} columns, {:.2f} rad/s by default, files {}",
+                config_.panorama.columns, config_.angular_speed,
+                config_.output_directory.empty() ? "off" : config_.output_directory);
 }
 
 PanoramaCapture::~PanoramaCapture() {
@@ -216,14 +213,21 @@ void PanoramaCapture::on_capture(const vantage_msgs::srv::CapturePanorama::Reque
     logger().warn("refused capture {}: busy with capture {}", request.capture_id(), capture_id_);
     return;
   }
-  const double speed = request.angular_speed() == 0.0 ? default_speed_ : request.angular_speed();
+  const CaptureOptions next = options_->get();
+  const double speed =
+      request.angular_speed() == 0.0 ? next.angular_speed : request.angular_speed();
   if (!(std::abs(speed) >= kMinSpeed && std::abs(speed) <= kMaxSpeed)) {
     response.accepted(false);
     response.message(fmt::format("angular_speed {} rad/s is outside [{}, {}] (0 = {})", speed,
-                                 kMinSpeed, kMaxSpeed, default_speed_));
+                                 kMinSpeed, kMaxSpeed, next.angular_speed));
     logger().warn("refused capture {}: {}", request.capture_id(), response.message());
     return;
   }
+  config_ = next;
+  config_.panorama.frame_id = config_.map_frame;
+  frame_timeout_ = from_seconds(config_.frame_timeout_s);
+  transform_timeout_ = from_seconds(config_.transform_timeout_s);
+  output_directory_ = config_.output_directory;
   capture_id_ = request.capture_id() != 0 ? request.capture_id() : last_id_ + 1;
   last_id_ = std::max(last_id_, capture_id_);
   capturing_ = true;
@@ -239,9 +243,9 @@ void PanoramaCapture::on_capture(const vantage_msgs::srv::CapturePanorama::Reque
   // Twice the turn (the camera's field of view is not known yet: take pi, wider than any the
   // builder accepts), plus the wait for a first frame.
   capture_timeout_ =
-      capture_timeout_s_ > 0.0
-          ? from_seconds(capture_timeout_s_)
-          : from_seconds(2.0 * (3.0 * std::numbers::pi + sweep_margin_) / std::abs(speed)) +
+      config_.capture_timeout_s > 0.0
+          ? from_seconds(config_.capture_timeout_s)
+          : from_seconds(2.0 * (3.0 * std::numbers::pi + config_.sweep_margin) / std::abs(speed)) +
                 frame_timeout_;
 
   rgb_subscription_ = create_subscription<sensor_msgs::msg::Image>(
@@ -274,7 +278,7 @@ void PanoramaCapture::on_image(ImagePtr image, bool is_depth) {
     queued_.push_back(std::move(pair));
     if (queued_.size() > kMaxQueued) {
       transform_error_ = fmt::format("{} frames queued waiting for {} <- {}", kMaxQueued,
-                                     map_frame_, queued_.front().frame_id);
+                                     config_.map_frame, queued_.front().frame_id);
       queued_.pop_front();
       ++frames_without_transform_;
     }
@@ -289,7 +293,7 @@ void PanoramaCapture::process_frames() {
   while (capturing_ && !queued_.empty()) {
     const Pending& front = queued_.front();
     if (!camera_) return;  // camera_info comes with the images
-    auto pose = buffer_.lookup(map_frame_, front.frame_id, front.stamp);
+    auto pose = buffer_.lookup(config_.map_frame, front.frame_id, front.stamp);
     if (!pose) {
       const tf::TfError code = pose.error().code;
       const bool may_arrive = code == tf::TfError::kExtrapolationFuture ||
@@ -313,7 +317,7 @@ void PanoramaCapture::process_frames() {
 
 bool PanoramaCapture::stitch(const Pending& pending, const Eigen::Isometry3d& camera_pose) {
   if (!builder_) {
-    auto base = buffer_.lookup(map_frame_, base_frame_, pending.stamp);
+    auto base = buffer_.lookup(config_.map_frame, config_.base_frame, pending.stamp);
     if (!base) {
       ++frames_without_transform_;
       transform_error_ = base.error().message;
@@ -323,13 +327,13 @@ bool PanoramaCapture::stitch(const Pending& pending, const Eigen::Isometry3d& ca
     const Eigen::Isometry3d centre =
         Eigen::Translation3d(axis.x, axis.y, camera_pose.translation().z()) *
         Eigen::AngleAxisd(axis.yaw, Eigen::Vector3d::UnitZ());
-    auto builder = PanoramaBuilder::create(*camera_, centre, panorama_options_);
+    auto builder = PanoramaBuilder::create(*camera_, centre, config_.panorama);
     if (!builder) {
       abort(builder.error().message);
       return false;
     }
     builder_ = std::move(*builder);
-    target_sweep_ = 2.0 * std::numbers::pi + horizontal_fov(*camera_) + sweep_margin_;
+    target_sweep_ = 2.0 * std::numbers::pi + horizontal_fov(*camera_) + config_.sweep_margin;
   }
   auto rgb = convert::from_message(*pending.rgb);
   auto depth = convert::from_message(*pending.depth);
@@ -440,7 +444,7 @@ void PanoramaCapture::publish_status(std::uint8_t state, const std::string& mess
                                      const std::string& files) {
   Status s;
   s.header().stamp(convert::to_time_msg(now()));
-  s.header().frame_id(map_frame_);
+  s.header().frame_id(config_.map_frame);
   s.capture_id(capture_id_);
   s.state(state);
   s.message(message);

@@ -20,15 +20,16 @@
 #include <string>
 #include <vector>
 
+#include <vantage/base/options.hpp>
 #include <vantage/component.hpp>
 #include <vantage/convert/geometry.hpp>
 #include <vantage/mapping/color_octree.hpp>
 #include <vantage/mapping/convert/panorama.hpp>
 #include <vantage/mapping/panorama_memory.hpp>
 #include <vantage/mapping/point_cloud.hpp>
+#include <vantage/option_binding.hpp>
 #include <vantage/qos.hpp>
 
-#include "parameters.hpp"
 #include <sensor_msgs/msg/point_cloud2.hpp>
 #include <sensor_msgs/msg/point_field.hpp>
 #include <vantage_msgs/msg/panorama.hpp>
@@ -85,6 +86,64 @@ std::string memory_json(const MemoryComparison& m) {
       static_cast<double>(m.sparse_bytes) / static_cast<double>(m.panorama_bytes));
 }
 
+// The 3D map's parameters: the octree's options under their own names, the published clouds'
+// as cloud_<option> (pixel_stride as cloud_stride), the memory comparison's as memory_<option>,
+// and the files.
+struct Map3dOptions {
+  ColorOctreeOptions octree;
+  PointCloudOptions cloud{.pixel_stride = 2};
+  bool save_clouds = false;
+  bool memory_report = true;
+  VoxelComparisonOptions memory{.encode_png = true};
+  std::string output_directory;
+
+  Result<void, Map3dError> validate() const {
+    if (cloud.voxel_size > 0.0 && cloud.voxel_size < 1e-3) {
+      return fail(Map3dError::kInvalidOptions, "cloud_voxel_size {} m is below 1 mm",
+                  cloud.voxel_size);
+    }
+    return {};
+  }
+
+  static const options::Schema<Map3dOptions>& schema() {
+    using O = Map3dOptions;
+    static const options::Schema<O> s = [] {
+      options::Schema<O> s;
+      s.nest("", &O::octree, ColorOctreeOptions::schema());
+      const options::Schema<PointCloudOptions>& cloud = PointCloudOptions::schema();
+      const options::Field* f = cloud.find("pixel_stride");
+      s.add_integer<int>(
+          "cloud_stride", [](auto& o) -> auto& { return o.cloud.pixel_stride; }, *f->integer_range,
+          f->unit, f->description);
+      f = cloud.find("max_range");
+      s.add_real<double>(
+          "cloud_max_range", [](auto& o) -> auto& { return o.cloud.max_range; }, *f->real_range,
+          f->unit, f->description);
+      f = cloud.find("voxel_size");
+      s.add_real<double>(
+          "cloud_voxel_size", [](auto& o) -> auto& { return o.cloud.voxel_size; }, *f->real_range,
+          f->unit, f->description);
+      s.add("save_clouds", &O::save_clouds,
+            "Also write each cloud as panorama_<id>.pcd into output_directory")
+          .add("memory_report", &O::memory_report,
+               "Compare the panoramas' memory with a voxel grid (memory.json)");
+      const options::Schema<VoxelComparisonOptions>& memory = VoxelComparisonOptions::schema();
+      f = memory.find("voxel_size");
+      s.add_real<double>(
+          "memory_voxel_size", [](auto& o) -> auto& { return o.memory.voxel_size; }, *f->real_range,
+          f->unit, f->description);
+      f = memory.find("encode_png");
+      s.add_flag(
+          "memory_encode_png", [](auto& o) -> auto& { return o.memory.encode_png; },
+          f->description);
+      s.add("output_directory", &O::output_directory,
+            "Folder for map.ot, memory.json and clouds; \"\" = none");
+      return s;
+    }();
+    return s;
+  }
+};
+
 }  // namespace
 
 class PanoramaMap3D : public Node {
@@ -111,58 +170,19 @@ class PanoramaMap3D : public Node {
 };
 
 PanoramaMap3D::PanoramaMap3D(const NodeOptions& options) : Node("panorama_map3d", options) {
-  using detail::declare_bool;
-  using detail::declare_double;
-  using detail::declare_int;
-  using detail::declare_string;
-  ColorOctreeOptions o;
-  o.resolution =
-      declare_double(*this, "resolution", o.resolution, 0.001, 10.0, "Octree leaf edge, metres");
-  o.max_range = declare_double(*this, "max_range", o.max_range, 0.0, 100.0,
-                               "Metres from the panorama centre; farther points only clear "
-                               "space up to it (0 = unlimited)");
-  o.probability_hit = declare_double(*this, "probability_hit", o.probability_hit, 0.5, 1.0,
-                                     "Occupancy probability of a hit");
-  o.probability_miss = declare_double(*this, "probability_miss", o.probability_miss, 0.0, 0.5,
-                                      "Occupancy probability of a miss");
-  o.clamping_min =
-      declare_double(*this, "clamping_min", o.clamping_min, 0.0, 0.5, "Lower clamping bound");
-  o.clamping_max =
-      declare_double(*this, "clamping_max", o.clamping_max, 0.5, 1.0, "Upper clamping bound");
-  o.pixel_stride = static_cast<int>(
-      declare_int(*this, "pixel_stride", o.pixel_stride, 1, 64,
-                  "Every n-th panorama pixel (both directions) goes into the octree"));
-  o.clear_free_space = declare_bool(*this, "clear_free_space", o.clear_free_space,
-                                    "Clear the voxels between the centre and each point");
-  o.discretize = declare_bool(*this, "discretize", o.discretize,
-                              "One ray per end voxel instead of one per point");
-  cloud_options_.pixel_stride = static_cast<int>(declare_int(
-      *this, "cloud_stride", 2, 1, 64, "Every n-th pixel (both directions) in panorama/points"));
-  cloud_options_.max_range = declare_double(*this, "cloud_max_range", 0.0, 0.0, 100.0,
-                                            "Metres of range kept in panorama/points; 0 = all");
-  cloud_options_.voxel_size =
-      declare_double(*this, "cloud_voxel_size", 0.0, 0.0, 10.0,
-                     "Metres; > 0 averages the points of each voxel of panorama/points");
-  save_clouds_ = declare_bool(*this, "save_clouds", false,
-                              "Also write each cloud as panorama_<id>.pcd into output_directory");
-  memory_report_ = declare_bool(*this, "memory_report", true,
-                                "Compare the panoramas' memory with a voxel grid (memory.json)");
-  memory_options_.voxel_size =
-      declare_double(*this, "memory_voxel_size", 0.0, 0.0, 10.0,
-                     "Voxel edge of the comparison grid, metres; 0 = the panoramas' own detail");
-  memory_options_.encode_png =
-      declare_bool(*this, "memory_encode_png", true, "Also count the PNG-encoded panorama bytes");
-  output_directory_ = declare_string(*this, "output_directory", "",
-                                     "Folder for map.ot, memory.json and clouds; \"\" = none");
+  // Read-only: the octree is made once, and the memory report covers every panorama.
+  const auto bound = vantage::bind(*this, "", Map3dOptions::schema());
+  if (!bound) return;
+  const Map3dOptions o = bound->get();
+  cloud_options_ = o.cloud;
+  memory_options_ = o.memory;
+  memory_report_ = o.memory_report;
+  save_clouds_ = o.save_clouds;
+  output_directory_ = o.output_directory;
 
-  auto map = ColorOctreeMap::create(o);
+  auto map = ColorOctreeMap::create(o.octree);
   if (!map) {
     report_configuration_error(map.error().message);
-    return;
-  }
-  if (cloud_options_.voxel_size > 0.0 && cloud_options_.voxel_size < 1e-3) {
-    report_configuration_error(
-        fmt::format("cloud_voxel_size {} m is below 1 mm", cloud_options_.voxel_size));
     return;
   }
   map_ = std::move(*map);
@@ -171,7 +191,7 @@ PanoramaMap3D::PanoramaMap3D(const NodeOptions& options) : Node("panorama_map3d"
   subscription_ = create_subscription<vantage_msgs::msg::Panorama>(
       "panorama", QoS{}.reliable().keep_last(4),
       [this](const vantage_msgs::msg::Panorama& m) { on_panorama(m); });
-  logger().info("3D map: octree of {} m, clouds every {} px, files {}", o.resolution,
+  logger().info("3D map: octree of {} m, clouds every {} px, files {}", o.octree.resolution,
                 cloud_options_.pixel_stride,
                 output_directory_.empty() ? "off" : output_directory_.string());
 }

@@ -23,18 +23,18 @@
 #include <cstdint>
 #include <deque>
 #include <filesystem>
-#include <limits>
 #include <memory>
-#include <numbers>
 #include <optional>
 #include <string>
 #include <vector>
 
+#include <vantage/base/options.hpp>
 #include <vantage/component.hpp>
 #include <vantage/convert/geometry.hpp>
 #include <vantage/convert/laser_scan.hpp>
 #include <vantage/convert/occupancy_grid.hpp>
 #include <vantage/grid/map_io.hpp>
+#include <vantage/option_binding.hpp>
 #include <vantage/qos.hpp>
 #include <vantage/slam/slam_filter.hpp>
 #include <vantage/tf/transform_broadcaster.hpp>
@@ -46,6 +46,97 @@
 #include <vantage_msgs/srv/save_map.hpp>
 
 namespace vantage::mapping {
+
+namespace {
+
+// The node's parameters: the filter's options under their gmapping names, the laser ranges
+// (maxRange, maxUrange: -1 = from the scan), the node's rates and frames, and localization.
+struct SlamNodeOptions {
+  slam::SlamOptions filter;
+  int throttle_scans = 1;
+  double max_range = -1.0;
+  double max_urange = -1.0;
+  double map_update_interval = 5.0;
+  double transform_publish_period = 0.05;
+  double tf_timeout = 0.5;
+  std::string base_frame = "base_link";
+  std::string odom_frame = "odom";
+  std::string map_frame = "map";
+  std::string mode = "mapping";
+  std::string map_file;
+  std::vector<double> initial_pose{0.0, 0.0, 0.0};
+  std::string output_directory;
+
+  /// The filter's options with the laser ranges that are set.
+  slam::SlamOptions slam_options() const {
+    slam::SlamOptions o = filter;
+    if (max_range > 0.0) o.max_range = max_range;
+    if (max_urange > 0.0) o.max_urange = max_urange;
+    return o;
+  }
+
+  slam::SlamResult<void> validate() const {
+    using slam::SlamError;
+    if (auto valid = slam_options().validate(); !valid) return valid;
+    if (base_frame.empty() || odom_frame.empty() || map_frame.empty()) {
+      return fail(SlamError::kInvalidOptions,
+                  "parameters base_frame, odom_frame and map_frame must not be empty");
+    }
+    if (base_frame == odom_frame || odom_frame == map_frame || base_frame == map_frame) {
+      return fail(SlamError::kInvalidOptions,
+                  "parameters base_frame, odom_frame and map_frame must name three different "
+                  "frames");
+    }
+    if (!std::isfinite(initial_pose[0] + initial_pose[1] + initial_pose[2])) {
+      return fail(SlamError::kInvalidOptions,
+                  "parameter 'initial_pose' must be three finite numbers [x, y, yaw]");
+    }
+    if (mode == "localization" && map_file.empty()) {
+      return fail(SlamError::kInvalidOptions,
+                  "mode localization needs parameter 'map_file' (a map YAML)");
+    }
+    if (mode == "mapping" && !map_file.empty()) {
+      return fail(SlamError::kInvalidOptions,
+                  "parameter 'map_file' is only used with mode localization");
+    }
+    return {};
+  }
+
+  static const options::Schema<SlamNodeOptions>& schema() {
+    using O = SlamNodeOptions;
+    static const options::Schema<O> s = [] {
+      constexpr double kBig = 1e6;
+      options::Schema<O> s;
+      s.nest("", &O::filter, slam::SlamOptions::schema())
+          .add("throttle_scans", &O::throttle_scans, {1, 1000}, "", "Use every n-th scan")
+          .add("maxRange", &O::max_range, {-1.0, kBig}, "m",
+               "Beams longer than this are ignored (-1: scan range_max - 0.01)")
+          .add("maxUrange", &O::max_urange, {-1.0, kBig}, "m",
+               "Beams are used up to this range (-1: maxRange)")
+          .add("map_update_interval", &O::map_update_interval, {1.0, 3600.0}, "s",
+               "Time between /map publications at least (only when the map changed)")
+          .add("transform_publish_period", &O::transform_publish_period, {0.0, 10.0}, "s",
+               "Time between map -> odom transforms (0: none)")
+          .add("tf_timeout", &O::tf_timeout, {0.0, 60.0}, "s",
+               "Time a scan waits for the odometry at its stamp")
+          .add("base_frame", &O::base_frame, "The robot's frame")
+          .add("odom_frame", &O::odom_frame, "The odometry frame")
+          .add("map_frame", &O::map_frame, "The map frame")
+          .add("mode", &O::mode, "mapping or localization", {"mapping", "localization"})
+          .add("map_file", &O::map_file,
+               "map_server YAML of the fixed map (mode localization only)")
+          .add("initial_pose", &O::initial_pose, "m, m, rad",
+               "Robot pose [x, y, yaw] in the map at the first scan (localization)", 3)
+          .add("output_directory", &O::output_directory,
+               "Folder for map.pgm + map.yaml at shutdown and relative ~/save_map names ('': no "
+               "map at shutdown; names relative to the working directory)");
+      return s;
+    }();
+    return s;
+  }
+};
+
+}  // namespace
 
 class Slam : public Node {
  public:
@@ -59,12 +150,6 @@ class Slam : public Node {
   };
 
   bool configure();
-  double declare_double(const std::string& name, double value, double lo, double hi,
-                        const std::string& description);
-  int declare_int(const std::string& name, int value, int lo, int hi,
-                  const std::string& description);
-  std::string declare_string(const std::string& name, const std::string& value,
-                             const std::string& description);
 
   void on_scan(const sensor_msgs::msg::LaserScan& msg);
   void process_pending();
@@ -156,177 +241,41 @@ Slam::~Slam() {
   }
 }
 
-double Slam::declare_double(const std::string& name, double value, double lo, double hi,
-                            const std::string& description) {
-  ParameterDescriptor d;
-  d.description = description;
-  d.floating_point_range = FloatingPointRange{lo, hi, 0.0};
-  return declare_parameter<double>(name, value, d);
-}
-
-int Slam::declare_int(const std::string& name, int value, int lo, int hi,
-                      const std::string& description) {
-  ParameterDescriptor d;
-  d.description = description;
-  d.integer_range = IntegerRange{lo, hi, 0};
-  return static_cast<int>(declare_parameter<std::int64_t>(name, value, d));
-}
-
-std::string Slam::declare_string(const std::string& name, const std::string& value,
-                                 const std::string& description) {
-  ParameterDescriptor d;
-  d.description = description;
-  return declare_parameter<std::string>(name, value, d);
-}
-
 bool Slam::configure() {
-  slam::SlamOptions& o = options_;
-  const double kBig = 1e6;
-  // Filter.
-  o.particles = declare_int("particles", o.particles, 1, 10000, "Number of particles");
-  o.resample_threshold = declare_double("resampleThreshold", o.resample_threshold, 0.0, 1.0,
-                                        "Resample when Neff < resampleThreshold * particles");
-  const std::string proposal =
-      declare_string("proposal", "gaussian",
-                     "gaussian (the improved proposal of Grisetti et al. 2007) or scan_match "
-                     "(OpenSLAM GMapping's default path)");
-  {
-    ParameterDescriptor d;
-    d.description = "Seed of the filter's random generator (same seed, same input: same map)";
-    d.integer_range = IntegerRange{0, std::numeric_limits<std::int64_t>::max(), 0};
-    o.seed = static_cast<std::uint64_t>(declare_parameter<std::int64_t>("seed", 0, d));
-  }
-  // Update gates.
-  o.linear_update = declare_double("linearUpdate", o.linear_update, 0.0, kBig,
-                                   "Process a scan after the robot travelled this far, metres");
-  o.angular_update = declare_double("angularUpdate", o.angular_update, 0.0, kBig,
-                                    "Process a scan after the robot turned this much, radians");
-  o.temporal_update =
-      declare_double("temporalUpdate", o.temporal_update, -1.0, kBig,
-                     "Process a scan when this many seconds passed since the last (< 0: off)");
-  throttle_scans_ = declare_int("throttle_scans", 1, 1, 1000, "Use every n-th scan");
-  // Map.
-  o.delta = declare_double("delta", o.delta, 0.001, 10.0, "Map resolution, metres per cell");
-  o.xmin = declare_double("xmin", o.xmin, -kBig, kBig, "Initial map extent, metres (it grows)");
-  o.ymin = declare_double("ymin", o.ymin, -kBig, kBig, "Initial map extent, metres (it grows)");
-  o.xmax = declare_double("xmax", o.xmax, -kBig, kBig, "Initial map extent, metres (it grows)");
-  o.ymax = declare_double("ymax", o.ymax, -kBig, kBig, "Initial map extent, metres (it grows)");
-  o.occ_thresh = declare_double("occ_thresh", o.occ_thresh, 0.0, 1.0,
-                                "Occupancy above which a published cell is occupied (100)");
-  // Laser.
-  const double max_range =
-      declare_double("maxRange", -1.0, -1.0, kBig,
-                     "Beams longer than this are ignored, metres (-1: scan range_max - 0.01)");
-  const double max_urange = declare_double(
-      "maxUrange", -1.0, -1.0, kBig, "Beams are used up to this range, metres (-1: maxRange)");
-  if (max_range > 0.0) o.max_range = max_range;
-  if (max_urange > 0.0) o.max_urange = max_urange;
-  // Scan matcher.
-  o.sigma = declare_double("sigma", o.sigma, 1e-6, kBig, "Scan matcher score kernel, metres");
-  o.kernel_size = declare_int("kernelSize", o.kernel_size, 0, 5,
-                              "Search radius in cells for the cell a beam end matches");
-  o.lstep = declare_double("lstep", o.lstep, 1e-6, kBig, "Initial translational step, metres");
-  o.astep = declare_double("astep", o.astep, 1e-6, kBig, "Initial rotational step, radians");
-  o.iterations = declare_int("iterations", o.iterations, 0, 30, "Step halvings of the matcher");
-  o.lsigma = declare_double("lsigma", o.lsigma, 1e-6, kBig, "Beam likelihood sigma");
-  o.ogain = declare_double("ogain", o.ogain, 1e-6, kBig, "Gain smoothing the weights");
-  o.lskip = declare_int("lskip", o.lskip, 0, 1000, "Use every (lskip+1)-th beam for weights");
-  o.minimum_score = declare_double("minimumScore", o.minimum_score, 0.0, kBig,
-                                   "Below this score the match failed: use odometry");
-  // Motion model.
-  o.srr = declare_double("srr", o.srr, 0.0, 10.0, "Odometry error in translation from translation");
-  o.srt = declare_double("srt", o.srt, 0.0, 10.0, "Odometry error in translation from rotation");
-  o.str = declare_double("str", o.str, 0.0, 10.0, "Odometry error in rotation from translation");
-  o.stt = declare_double("stt", o.stt, 0.0, 10.0, "Odometry error in rotation from rotation");
-  // Proposal samples.
-  o.llsamplerange = declare_double("llsamplerange", o.llsamplerange, 0.0, 10.0,
-                                   "Translational sampling range of the proposal, metres");
-  o.llsamplestep = declare_double("llsamplestep", o.llsamplestep, 1e-6, 10.0,
-                                  "Translational sampling step of the proposal, metres");
-  o.lasamplerange = declare_double("lasamplerange", o.lasamplerange, 0.0, 10.0,
-                                   "Angular sampling range of the proposal, radians");
-  o.lasamplestep = declare_double("lasamplestep", o.lasamplestep, 1e-6, 10.0,
-                                  "Angular sampling step of the proposal, radians");
-  // Node.
-  map_update_interval_ = from_seconds(
-      declare_double("map_update_interval", 5.0, 1.0, 3600.0,
-                     "Seconds between /map publications at least (only when the map changed)"));
-  transform_period_ =
-      from_seconds(declare_double("transform_publish_period", 0.05, 0.0, 10.0,
-                                  "Seconds between map -> odom transforms (0: none)"));
-  tf_timeout_ = from_seconds(declare_double("tf_timeout", 0.5, 0.0, 60.0,
-                                            "Seconds a scan waits for the odometry at its stamp"));
-  base_frame_ = declare_string("base_frame", "base_link", "The robot's frame");
-  odom_frame_ = declare_string("odom_frame", "odom", "The odometry frame");
-  map_frame_ = declare_string("map_frame", "map", "The map frame");
-  // Localization.
-  const std::string mode = declare_string("mode", "mapping", "mapping or localization");
-  map_file_ =
-      declare_string("map_file", "", "map_server YAML of the fixed map (mode localization only)");
-  const std::vector<double> initial_pose = declare_parameter<std::vector<double>>(
-      "initial_pose", {0.0, 0.0, 0.0},
-      ParameterDescriptor{"Robot pose [x, y, yaw] in the map at the first scan (localization)", "",
-                          false, std::nullopt, std::nullopt});
-  o.initial_xy_std = declare_double("initial_xy_std", o.initial_xy_std, 0.0, 100.0,
-                                    "Initial particle spread in x and y, metres (localization)");
-  o.initial_yaw_std = declare_double("initial_yaw_std", o.initial_yaw_std, 0.0, 10.0,
-                                     "Initial particle spread in yaw, radians (localization)");
-  output_directory_ =
-      declare_string("output_directory", "",
-                     "Folder for map.pgm + map.yaml at shutdown and relative ~/save_map names "
-                     "('': no map at shutdown; names relative to the working directory)");
-
-  bool ok = true;
-  const auto error = [&](std::string message) {
-    report_configuration_error(std::move(message));
-    ok = false;
-  };
-  if (proposal == "gaussian") {
-    o.proposal = slam::Proposal::kGaussian;
-  } else if (proposal == "scan_match") {
-    o.proposal = slam::Proposal::kScanMatch;
-  } else {
-    error("parameter 'proposal' must be gaussian or scan_match, got '" + proposal + "'");
-  }
-  if (auto valid = o.validate(); !valid) error(valid.error().message);
-  if (base_frame_.empty() || odom_frame_.empty() || map_frame_.empty()) {
-    error("parameters base_frame, odom_frame and map_frame must not be empty");
-  } else if (base_frame_ == odom_frame_ || odom_frame_ == map_frame_ || base_frame_ == map_frame_) {
-    error("parameters base_frame, odom_frame and map_frame must name three different frames");
-  }
-  if (initial_pose.size() != 3 ||
-      !std::isfinite(initial_pose[0] + initial_pose[1] + initial_pose[2])) {
-    error("parameter 'initial_pose' must be three finite numbers [x, y, yaw]");
-  } else {
-    initial_pose_ = {initial_pose[0], initial_pose[1], normalize_angle(initial_pose[2])};
-  }
-  if (mode == "localization") {
-    localization_ = true;
-    if (map_file_.empty()) error("mode localization needs parameter 'map_file' (a map YAML)");
-  } else if (mode != "mapping") {
-    error("parameter 'mode' must be mapping or localization, got '" + mode + "'");
-  } else if (!map_file_.empty()) {
-    error("parameter 'map_file' is only used with mode localization");
-  }
-  if (!ok) return false;
+  // Read-only: the filter is made once.
+  const auto bound = vantage::bind(*this, "", SlamNodeOptions::schema());
+  if (!bound) return false;
+  const SlamNodeOptions o = bound->get();
+  options_ = o.slam_options();
+  throttle_scans_ = o.throttle_scans;
+  map_update_interval_ = from_seconds(o.map_update_interval);
+  transform_period_ = from_seconds(o.transform_publish_period);
+  tf_timeout_ = from_seconds(o.tf_timeout);
+  base_frame_ = o.base_frame;
+  odom_frame_ = o.odom_frame;
+  map_frame_ = o.map_frame;
+  localization_ = o.mode == "localization";
+  map_file_ = o.map_file;
+  initial_pose_ = {o.initial_pose[0], o.initial_pose[1], normalize_angle(o.initial_pose[2])};
+  output_directory_ = o.output_directory;
 
   if (localization_) {
     auto loaded = grid::load_map(map_file_);
     if (!loaded) {
-      error("map_file: " + loaded.error().message);
+      report_configuration_error("map_file: " + loaded.error().message);
       return false;
     }
-    auto filter = slam::SlamFilter::create_localization(o, loaded->grid, initial_pose_);
+    auto filter = slam::SlamFilter::create_localization(options_, loaded->grid, initial_pose_);
     if (!filter) {
-      error(filter.error().message);
+      report_configuration_error(filter.error().message);
       return false;
     }
     fixed_map_ = std::move(loaded->grid);
     filter_.emplace(std::move(*filter));
   } else {
-    auto filter = slam::SlamFilter::create(o);
+    auto filter = slam::SlamFilter::create(options_);
     if (!filter) {
-      error(filter.error().message);
+      report_configuration_error(filter.error().message);
       return false;
     }
     filter_.emplace(std::move(*filter));

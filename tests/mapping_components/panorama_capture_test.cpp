@@ -267,5 +267,26 @@ TEST(PanoramaCaptureTest, RefusesASpeedOutOfRange) {
   EXPECT_NE(caller.replies[0]->message().find("angular_speed"), std::string::npos);
   EXPECT_TRUE(caller.status_log.empty());
 }
+TEST(PanoramaCaptureTest, ParametersSetAtRunTimeApplyFromTheNextCapture) {
+  auto context = testing::make_context();
+  auto capture = testing::make_component("vantage::mapping::PanoramaCapture", context, {});
+  ASSERT_TRUE(capture);
+  Caller caller(context);
+  SimulationExecutor executor({.clock_publish_period = Duration(0)}, context);
+  executor.add_node(*capture);
+  executor.add_node(caller.node);
+  ParameterStore& parameters = capture->parameters();
+  EXPECT_TRUE(parameters.set("angular_speed", 0.5).successful);
+  EXPECT_FALSE(parameters.set("angular_speed", 5.0).successful) << "out of range";
+  EXPECT_FALSE(parameters.set("control_period_s", 0.1).successful) << "the timer's period";
+  EXPECT_FALSE(parameters.set("max_depth", 0.2).successful) << "below min_depth";
+  caller.request(1, 0.0);
+  executor.run_until(Time::from_seconds(0.05));
+  ASSERT_EQ(caller.replies.size(), 1u);
+  EXPECT_TRUE(caller.replies[0]->accepted());
+  EXPECT_NE(caller.replies[0]->message().find("0.50 rad/s"), std::string::npos)
+      << caller.replies[0]->message();
+}
+
 }  // namespace
 }  // namespace vantage::mapping

@@ -178,6 +178,36 @@ TEST(DepthToScanComponentTest, WaitsForCameraInfoAndSkipsUnusableImages) {
   EXPECT_TRUE(rig.camera.scans.empty());
 }
 
+TEST(DepthToScanComponentTest, ParametersSetAtRunTimeApplyFromTheNextImage) {
+  Rig rig({});
+  ASSERT_TRUE(rig.component);
+  ParameterStore& parameters = rig.component->parameters();
+  const PinholeCamera& cam = rig.camera.model;
+  const cv::Mat depth(cam.height, cam.width, CV_16UC1, cv::Scalar(2000));
+  rig.camera.send_info();
+  rig.run_for(0.01);
+  rig.camera.send_depth(depth, "16UC1", Time::from_seconds(0.1));
+  rig.run_for(0.01);
+
+  EXPECT_TRUE(parameters.set("output_frame", std::string("depth_scan")).successful);
+  EXPECT_TRUE(parameters.set("range_max", 1.5).successful);
+  // Refused, and nothing of them applied: out of range, and inconsistent with range_max.
+  EXPECT_FALSE(parameters.set("scan_height", std::int64_t{0}).successful);
+  const SetParameterResult crossed = parameters.set("range_min", 2.0);
+  EXPECT_FALSE(crossed.successful);
+  EXPECT_NE(crossed.reason.find("range_min"), std::string::npos) << crossed.reason;
+  rig.camera.send_depth(depth, "16UC1", Time::from_seconds(0.2));
+  rig.run_for(0.01);
+
+  ASSERT_EQ(rig.camera.scans.size(), 2u);
+  EXPECT_EQ(rig.camera.scans[0].header().frame_id(), "camera_depth_frame");
+  EXPECT_FLOAT_EQ(rig.camera.scans[0].range_max(), 10.0f);
+  EXPECT_EQ(rig.camera.scans[1].header().frame_id(), "depth_scan");
+  EXPECT_FLOAT_EQ(rig.camera.scans[1].range_max(), 1.5f);
+  EXPECT_FLOAT_EQ(rig.camera.scans[1].range_min(), 0.45f);
+  for (float r : rig.camera.scans[1].ranges()) EXPECT_FALSE(std::isfinite(r)) << "2 m > range_max";
+}
+
 TEST(DepthToScanComponentTest, BadParametersAreRejected) {
   auto context = testing::make_context();
   const std::vector<testing::Parameters> cases = {

@@ -311,6 +311,10 @@ TEST(SlamComponentTest, BadParametersAreRejected) {
   std::vector<std::string> errors;
   auto good = testing::make_component("vantage::mapping::Slam", context, light(), &errors);
   EXPECT_TRUE(errors.empty()) << errors.front();
+  // The filter is made once: its parameters are read-only.
+  const SetParameterResult set = good->parameters().set("particles", std::int64_t{20});
+  EXPECT_FALSE(set.successful);
+  EXPECT_NE(set.reason.find("read only"), std::string::npos) << set.reason;
 }
 
 }  // namespace
