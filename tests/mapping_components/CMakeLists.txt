@@ -1,6 +1,7 @@
-# Tests of the mapping components, in-process on simulated time, with the simulated robot of
-# vantage::sim behind the topics (and the follower that rebuilds the angle grid from them).
-if(NOT TARGET vantage_mapping_components OR NOT TARGET vantage_sim)
+# Tests of the mapping components, in-process on simulated time, with the simulated robot
+# (hw's SimWorld component, loaded from its plugin) behind the topics, and the follower that
+# rebuilds the angle grid from them.
+if(NOT TARGET vantage_mapping_components OR NOT TARGET vantage_hw_components)
   return()
 endif()
 find_package(octomap REQUIRED)
@@ -17,9 +18,12 @@ vantage_test(vantage_mapping_components_test
     vantage::runtime
     vantage::tf
     vantage::mapping_convert
+    vantage::grid
     vantage::sim
     vantage::angle_grid
     vantage::panorama
     octomap
     octomath
     opencv_core)
+# SimWorld comes from its plugin, loaded by class name as a container loads it.
+add_dependencies(vantage_mapping_components_test vantage_hw_components)

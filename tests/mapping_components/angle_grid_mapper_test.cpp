@@ -105,14 +105,14 @@ void expect_same_grid(const AngleGrid& expected, const AngleGrid& actual) {
 TEST(AngleGridMapperTest, FollowersRebuildTheGridExactlyFromTheMessages) {
   auto context = testing::make_context();
   testing::SimRobot robot(testing::sim_node_options(context), test_room(),
-                          {.simulation = testing::quiet_simulation(), .publish_camera = false});
+                          {.publish_camera = false});
   Driver driver(context);
   auto mapper = make_mapper(context, {{"update_period_s", 0.2}, {"full_period_s", 1.0}});
   ASSERT_TRUE(mapper);
   FollowerNode early(context, "early", true);
   SimulationExecutor executor({.clock_publish_period = Duration(0)}, context);
-  for (Node* n :
-       {static_cast<Node*>(&robot), &driver.node, static_cast<Node*>(mapper.get()), &early.node}) {
+  robot.add_to(executor);
+  for (Node* n : {&driver.node, static_cast<Node*>(mapper.get()), &early.node}) {
     executor.add_node(*n);
   }
   executor.run_until(Time::from_seconds(2.3));
@@ -127,7 +127,7 @@ TEST(AngleGridMapperTest, FollowersRebuildTheGridExactlyFromTheMessages) {
   EXPECT_FALSE(volatile_joiner.follower.synchronised()) << "no snapshot yet";
   executor.run_until(Time::from_seconds(5.0));
   // No more scans: the mapper sends what is left, and the followers catch up.
-  executor.remove_node(robot);
+  robot.remove_from(executor);
   executor.run_until(Time::from_seconds(5.5));
 
   const AngleGrid* grid = mapper->grid();
@@ -161,7 +161,7 @@ TEST(AngleGridMapperTest, FollowersRebuildTheGridExactlyFromTheMessages) {
 TEST(AngleGridMapperTest, FlatGridComesAtMostOncePerSecondAndShowsTheRoom) {
   auto context = testing::make_context();
   testing::SimRobot robot(testing::sim_node_options(context), test_room(),
-                          {.simulation = testing::quiet_simulation(), .publish_camera = false});
+                          {.publish_camera = false});
   Driver driver(context);
   auto mapper = make_mapper(context, {});
   ASSERT_TRUE(mapper);
@@ -175,8 +175,8 @@ TEST(AngleGridMapperTest, FlatGridComesAtMostOncePerSecondAndShowsTheRoom) {
         last = std::move(m);
       });
   SimulationExecutor executor({.clock_publish_period = Duration(0)}, context);
-  for (Node* n :
-       {static_cast<Node*>(&robot), &driver.node, static_cast<Node*>(mapper.get()), &listener}) {
+  robot.add_to(executor);
+  for (Node* n : {&driver.node, static_cast<Node*>(mapper.get()), &listener}) {
     executor.add_node(*n);
   }
   executor.run_until(Time::from_seconds(4.5));
@@ -185,7 +185,7 @@ TEST(AngleGridMapperTest, FlatGridComesAtMostOncePerSecondAndShowsTheRoom) {
     EXPECT_GE(to_seconds(arrivals[i] - arrivals[i - 1]), 1.0 - 1e-9);
   }
   // Nothing changes once the robot stops: no more flat grids.
-  executor.remove_node(robot);
+  robot.remove_from(executor);
   executor.run_until(Time::from_seconds(6.0));
   const std::size_t count = arrivals.size();
   executor.run_until(Time::from_seconds(9.0));

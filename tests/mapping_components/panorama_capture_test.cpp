@@ -88,15 +88,15 @@ TEST(PanoramaCaptureTest, ServiceTurnsTheBaseAndPublishesTheRoomAsAPanorama) {
   const auto out = testing::fresh_folder("capture");
   auto context = testing::make_context();
   testing::SimRobot robot(testing::sim_node_options(context),
-                          testing::room_world(kRoomX, kRoomY, kStart),
-                          {.simulation = testing::quiet_simulation(), .publish_scan = false});
+                          testing::room_world(kRoomX, kRoomY, kStart));
   auto capture = testing::make_component(
       "vantage::mapping::PanoramaCapture", context,
       {{"output_directory", out.string()}, {"columns", std::int64_t{1440}}});
   ASSERT_TRUE(capture);
   Caller caller(context);
   SimulationExecutor executor({.clock_publish_period = Duration(0)}, context);
-  for (Node* n : {static_cast<Node*>(&robot), capture.get(), &caller.node}) executor.add_node(*n);
+  robot.add_to(executor);
+  for (Node* n : {capture.get(), &caller.node}) executor.add_node(*n);
 
   executor.run_until(Time::from_seconds(0.5));
   EXPECT_EQ(robot.frames_published(), 0u) << "the camera renders only during a capture";
@@ -122,7 +122,7 @@ TEST(PanoramaCaptureTest, ServiceTurnsTheBaseAndPublishesTheRoomAsAPanorama) {
   EXPECT_GE(turned_at_end, 2.0 * std::numbers::pi + fov);
   EXPECT_LT(turned_at_end, 2.0 * std::numbers::pi + fov + 0.5);
   EXPECT_NEAR(robot.turned(), turned_at_end, 0.3) << "the base stopped when the turn was done";
-  const Pose2 rest = robot.simulation().ground_truth();
+  const Pose2 rest = robot.ground_truth();
   EXPECT_NEAR(rest.x, kStart.x, 1e-6);
   EXPECT_NEAR(rest.y, kStart.y, 1e-6);
 
@@ -189,14 +189,14 @@ TEST(PanoramaCaptureTest, ServiceTurnsTheBaseAndPublishesTheRoomAsAPanorama) {
 TEST(PanoramaCaptureTest, WithoutCameraFramesTheCaptureFailsAndStopsTheBase) {
   auto context = testing::make_context();
   testing::SimRobot robot(testing::sim_node_options(context),
-                          testing::room_world(kRoomX, kRoomY, kStart),
-                          {.simulation = testing::quiet_simulation(), .publish_camera = false});
+                          testing::room_world(kRoomX, kRoomY, kStart), {.publish_camera = false});
   auto capture = testing::make_component("vantage::mapping::PanoramaCapture", context,
                                          {{"frame_timeout_s", 2.0}});
   ASSERT_TRUE(capture);
   Caller caller(context);
   SimulationExecutor executor({.clock_publish_period = Duration(0)}, context);
-  for (Node* n : {static_cast<Node*>(&robot), capture.get(), &caller.node}) executor.add_node(*n);
+  robot.add_to(executor);
+  for (Node* n : {capture.get(), &caller.node}) executor.add_node(*n);
   executor.run_until(Time::from_seconds(0.2));
   caller.request(0, 0.0);
   executor.run_until(Time::from_seconds(1.9));
@@ -227,15 +227,14 @@ TEST(PanoramaCaptureTest, WithoutTransformsTheCaptureFailsNamingThem) {
   auto context = testing::make_context();
   testing::SimRobot robot(testing::sim_node_options(context),
                           testing::room_world(kRoomX, kRoomY, kStart),
-                          {.simulation = testing::quiet_simulation(),
-                           .publish_scan = false,
-                           .publish_odometry_tf = false});
+                          {.publish_odometry_tf = false});
   auto capture = testing::make_component("vantage::mapping::PanoramaCapture", context,
                                          {{"frame_timeout_s", 2.0}, {"transform_timeout_s", 0.5}});
   ASSERT_TRUE(capture);
   Caller caller(context);
   SimulationExecutor executor({.clock_publish_period = Duration(0)}, context);
-  for (Node* n : {static_cast<Node*>(&robot), capture.get(), &caller.node}) executor.add_node(*n);
+  robot.add_to(executor);
+  for (Node* n : {capture.get(), &caller.node}) executor.add_node(*n);
   caller.request(4, 0.0);
   executor.run_until(Time::from_seconds(3.0));
 

@@ -2,9 +2,6 @@
 
 #include <cmath>
 
-#include <vantage/convert/laser_scan.hpp>
-#include <vantage/qos.hpp>
-
 namespace vantage::mapping::testing {
 
 std::shared_ptr<Context> make_context() {
@@ -80,42 +77,15 @@ std::function<sim::VelocityCommand(double)> loop_drive(double loop_s) {
   };
 }
 
-sim::SimulationOptions drifting_simulation(double drift, std::uint64_t seed) {
-  sim::SimulationOptions o;
+SimRobotOptions drifting_robot(double drift, std::uint64_t seed,
+                               std::function<sim::VelocityCommand(double)> drive) {
+  SimRobotOptions o;
   o.seed = seed;
-  o.odometry.linear_noise *= drift;
-  o.odometry.angular_noise *= drift;
-  o.odometry.angular_per_linear_noise *= drift;
+  o.odometry_drift = drift;
+  o.start_at_world_pose = false;
+  o.localised = false;
+  o.drive = std::move(drive);
   return o;
-}
-
-SimFeed::SimFeed(const NodeOptions& options, sim::World world, FeedOptions feed)
-    : Node("sim_feed", options), feed_(std::move(feed)), tf_(*this), tf_static_(*this) {
-  auto sim = sim::Simulation::create(std::move(world), feed_.simulation);
-  EXPECT_TRUE(sim) << (sim ? "" : sim.error().message);
-  sim_.emplace(std::move(*sim));
-  const sim::LaserOptions& laser = sim_->options().laser;
-  Eigen::Isometry3d base_laser = laser.mount.planar().to_isometry3();
-  base_laser.translation().z() = laser.mount.z;
-  tf_static_.send(feed_.base_frame, laser.frame_id, Time{}, base_laser);
-  scan_publisher_ = create_publisher<sensor_msgs::msg::LaserScan>("scan", QoS::sensor_data());
-  timer_ = create_timer(feed_.step, [this] { step(); });
-}
-
-void SimFeed::step() {
-  const Time t = now();
-  if (t < sim_->now()) return;
-  sim::StepOutput out = sim_->advance_to(t, {.odometry = true, .laser = true, .camera = false});
-  for (const sim::OdometrySample& o : out.odometry) {
-    tf_.send(feed_.odom_frame, feed_.base_frame, o.stamp, o.pose.to_isometry3());
-  }
-  const double scan_time = 1.0 / sim_->options().laser.rate;
-  for (const sim::ScanSample& s : out.scans) {
-    scan_publisher_->publish(
-        convert::to_message(s.scan, sim_->options().laser.frame_id, scan_time));
-    ++scans_;
-  }
-  sim_->command(feed_.drive(t.seconds()));
 }
 
 }  // namespace vantage::mapping::testing

@@ -1,12 +1,14 @@
 #pragma once
-// The robot for the SLAM component tests: a node that steps vantage::sim on the node clock
-// along a fixed drive pattern and publishes what a robot driver would: scan (sensor data QoS),
-// /tf odom -> base_link from the (drifting) odometry at every odometry sample and /tf_static
-// base_link -> laser. It keeps the ground truth of every sample for the checks.
+// The robot for the SLAM component tests: SimWorld (from its plugin, see
+// ../mapping_components/sim_robot.hpp) in a room with a pillar, driven along a fixed pattern;
+// it publishes scan, /tf odom -> base_link from the (drifting) odometry and /tf_static
+// base_link -> laser. The test keeps the world, and the probe the ground truth and the odometry
+// for the checks. Plus the helpers of the tests: contexts, nodes on simulated time, components
+// made by class name.
 
+#include <filesystem>
 #include <functional>
 #include <memory>
-#include <optional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -16,10 +18,8 @@
 #include <vantage/component_loader.hpp>
 #include <vantage/context.hpp>
 #include <vantage/node.hpp>
-#include <vantage/sim/simulation.hpp>
-#include <vantage/tf/transform_broadcaster.hpp>
 
-#include <sensor_msgs/msg/laser_scan.hpp>
+#include "../mapping_components/sim_robot.hpp"
 
 namespace vantage::mapping::testing {
 
@@ -48,35 +48,10 @@ sim::World pillar_room(const Pose2& start);
 inline constexpr Pose2 kLoopStart{4.0, 1.2, 0.0};
 std::function<sim::VelocityCommand(double)> loop_drive(double loop_s);
 
-struct FeedOptions {
-  sim::SimulationOptions simulation;
-  /// Velocity command as a function of node time in seconds.
-  std::function<sim::VelocityCommand(double)> drive = [](double) { return sim::VelocityCommand{}; };
-  Duration step = std::chrono::milliseconds(10);
-  std::string odom_frame = "odom";
-  std::string base_frame = "base_link";
-};
-
-/// Simulator options with the odometry drift of the defaults times `drift`.
-sim::SimulationOptions drifting_simulation(double drift, std::uint64_t seed);
-
-class SimFeed : public Node {
- public:
-  SimFeed(const NodeOptions& options, sim::World world, FeedOptions feed);
-
-  const sim::Simulation& simulation() const { return *sim_; }
-  std::size_t scans_published() const { return scans_; }
-
- private:
-  void step();
-
-  FeedOptions feed_;
-  std::optional<sim::Simulation> sim_;
-  tf::TransformBroadcaster tf_;
-  tf::StaticTransformBroadcaster tf_static_;
-  std::shared_ptr<Publisher<sensor_msgs::msg::LaserScan>> scan_publisher_;
-  std::shared_ptr<Timer> timer_;
-  std::size_t scans_ = 0;
-};
+/// The robot of a SLAM test: SimWorld with the odometry drift of its defaults times `drift`,
+/// odom starting at the robot (SLAM's map frame is the odom frame at the first scan), not
+/// localised (SLAM publishes map -> odom), driven by `drive`.
+SimRobotOptions drifting_robot(double drift, std::uint64_t seed,
+                               std::function<sim::VelocityCommand(double)> drive);
 
 }  // namespace vantage::mapping::testing

@@ -70,24 +70,21 @@ Parameters light(Parameters extra = {}) {
 }
 
 struct Rig {
-  Rig(sim::World world, testing::FeedOptions feed_options, const Parameters& parameters)
+  Rig(sim::World world, testing::SimRobotOptions feed_options, const Parameters& parameters)
       : context(testing::make_context()),
         feed(testing::sim_node_options(context), std::move(world), std::move(feed_options)),
         slam(testing::make_component("vantage::mapping::Slam", context, parameters)),
         probe(context),
         executor({.clock_publish_period = Duration(0)}, context) {
-    executor.add_node(feed);
+    feed.add_to(executor);
     if (slam) executor.add_node(*slam);
     executor.add_node(probe.node);
   }
   /// world <- map: the map frame is the odom frame at the first scan, the start pose.
-  Pose2 truth_in_map() const {
-    const sim::Simulation& s = feed.simulation();
-    return s.start_pose().inverse() * s.ground_truth();
-  }
+  Pose2 truth_in_map() const { return feed.start_pose().inverse() * feed.ground_truth(); }
 
   std::shared_ptr<Context> context;
-  testing::SimFeed feed;
+  testing::SimRobot feed;
   std::unique_ptr<Node> slam;
   Probe probe;
   SimulationExecutor executor;
@@ -105,7 +102,7 @@ double distance(const Pose2& a, const Pose2& b) {
 
 TEST(SlamComponentTest, MapIsPublishedAtMostOncePerIntervalAndOnlyWhenItChanged) {
   Rig rig(testing::pillar_room(testing::kLoopStart),
-          {.simulation = testing::drifting_simulation(1.0, 1), .drive = testing::loop_drive(6.0)},
+          testing::drifting_robot(1.0, 1, testing::loop_drive(6.0)),
           light({{"linearUpdate", 0.1}}));
   ASSERT_TRUE(rig.slam);
   rig.executor.run_until(Time::from_seconds(12.0));
@@ -124,8 +121,8 @@ TEST(SlamComponentTest, MapIsPublishedAtMostOncePerIntervalAndOnlyWhenItChanged)
   const nav_msgs::msg::OccupancyGrid& last = rig.probe.maps.back();
   EXPECT_EQ(last.header().frame_id(), "map");
   const grid::OccupancyGrid map = to_grid(last);
-  const sim::World& world = rig.feed.simulation().world();
-  const Pose2 start = rig.feed.simulation().start_pose();
+  const sim::World& world = rig.feed.world();
+  const Pose2 start = rig.feed.start_pose();
   std::size_t occupied = 0, on_surface = 0;
   for (int y = 0; y < map.geometry.height; ++y) {
     for (int x = 0; x < map.geometry.width; ++x) {
@@ -157,15 +154,14 @@ TEST(SlamComponentTest, MapIsPublishedAtMostOncePerIntervalAndOnlyWhenItChanged)
 TEST(SlamComponentTest, MapToOdomCorrectsTheOdometryDrift) {
   // Five times the default drift over one loop round the pillar (11.3 m).
   const double loop_s = 2.0 * std::numbers::pi * 1.8 / 0.3;
-  Rig rig(
-      testing::pillar_room(testing::kLoopStart),
-      {.simulation = testing::drifting_simulation(5.0, 7), .drive = testing::loop_drive(loop_s)},
-      light({{"particles", std::int64_t{15}}}));
+  Rig rig(testing::pillar_room(testing::kLoopStart),
+          testing::drifting_robot(5.0, 7, testing::loop_drive(loop_s)),
+          light({{"particles", std::int64_t{15}}}));
   ASSERT_TRUE(rig.slam);
   rig.executor.run_until(Time::from_seconds(loop_s + 1.5));
 
   const Pose2 truth = rig.truth_in_map();
-  const Pose2 odom = rig.feed.simulation().odometry();
+  const Pose2 odom = rig.feed.odometry();
   const std::optional<Pose2> corrected = rig.probe.corrected();
   ASSERT_TRUE(corrected) << "no map -> base_link at the current time";
   // The drift is large; the correction takes the robot back to the truth.
@@ -184,21 +180,19 @@ TEST(SlamComponentTest, LocalizationModeTracksTheRobotOnASavedMap) {
   ASSERT_TRUE(grid::save_map(world.map(), dir / "room"));
   const double loop_s = 0.5 * 2.0 * std::numbers::pi * 1.8 / 0.3;
   // The initial pose is 0.15 m and 0.05 rad off the truth.
-  Rig rig(
-      std::move(world),
-      {.simulation = testing::drifting_simulation(5.0, 11), .drive = testing::loop_drive(loop_s)},
-      light({{"mode", std::string("localization")},
-             {"map_file", (dir / "room.yaml").string()},
-             {"initial_pose", std::vector<double>{start.x + 0.1, start.y - 0.1, 0.05}},
-             {"initial_xy_std", 0.15},
-             {"initial_yaw_std", 0.05},
-             {"particles", std::int64_t{30}}}));
+  Rig rig(std::move(world), testing::drifting_robot(5.0, 11, testing::loop_drive(loop_s)),
+          light({{"mode", std::string("localization")},
+                 {"map_file", (dir / "room.yaml").string()},
+                 {"initial_pose", std::vector<double>{start.x + 0.1, start.y - 0.1, 0.05}},
+                 {"initial_xy_std", 0.15},
+                 {"initial_yaw_std", 0.05},
+                 {"particles", std::int64_t{30}}}));
   ASSERT_TRUE(rig.slam);
   rig.executor.run_until(Time::from_seconds(loop_s + 1.5));
 
   // In localization the map frame is the saved map's: the world frame here.
-  const Pose2 truth = rig.feed.simulation().ground_truth();
-  const Pose2 odom = rig.feed.simulation().odometry();
+  const Pose2 truth = rig.feed.ground_truth();
+  const Pose2 odom = rig.feed.odometry();
   const std::optional<Pose2> corrected = rig.probe.corrected();
   ASSERT_TRUE(corrected);
   ASSERT_GT(distance(start * odom, truth), 0.2);
@@ -208,7 +202,7 @@ TEST(SlamComponentTest, LocalizationModeTracksTheRobotOnASavedMap) {
   // /map is the saved map, published once.
   ASSERT_EQ(rig.probe.maps.size(), 1u);
   const grid::OccupancyGrid published = to_grid(rig.probe.maps[0]);
-  const grid::OccupancyGrid& saved = rig.feed.simulation().world().map();
+  const grid::OccupancyGrid& saved = rig.feed.world().map();
   EXPECT_EQ(published.geometry.width, saved.geometry.width);
   EXPECT_EQ(published.geometry.height, saved.geometry.height);
   EXPECT_EQ(published.cells, saved.cells);
@@ -219,7 +213,7 @@ TEST(SlamComponentTest, SavesTheMapOnRequestAndAtShutdown) {
   std::optional<vantage_msgs::srv::SaveMap::Response> reply;
   {
     Rig rig(testing::pillar_room(testing::kLoopStart),
-            {.simulation = testing::drifting_simulation(1.0, 2), .drive = testing::loop_drive(3.0)},
+            testing::drifting_robot(1.0, 2, testing::loop_drive(3.0)),
             light({{"output_directory", dir.string()}}));
     ASSERT_TRUE(rig.slam);
     auto client = rig.probe.node.create_client<vantage_msgs::srv::SaveMap>("/slam/save_map");
@@ -261,8 +255,7 @@ TEST(SlamComponentTest, SaveMapReportsAFailure) {
   std::filesystem::path blocker = dir / "file";
   { std::ofstream(blocker) << "not a folder"; }
   Rig rig(testing::pillar_room(testing::kLoopStart),
-          {.simulation = testing::drifting_simulation(1.0, 2), .drive = testing::loop_drive(1.0)},
-          light());
+          testing::drifting_robot(1.0, 2, testing::loop_drive(1.0)), light());
   ASSERT_TRUE(rig.slam);
   auto client = rig.probe.node.create_client<vantage_msgs::srv::SaveMap>("/slam/save_map");
   rig.executor.run_until(Time::from_seconds(1.0));
