@@ -8,7 +8,7 @@
 #include <gtest/gtest.h>
 
 #include <vantage/component_loader.hpp>
-#include <vantage/convert/panorama.hpp>
+#include <vantage/mapping/convert/panorama.hpp>
 #include <vantage/hw/sim_world_messages.hpp>
 #include <vantage/sim/camera.hpp>
 
