@@ -167,11 +167,7 @@ const options::Schema<Options>& Options::schema() {
              "Camera on base_link: [x, y, z, yaw]")
         .add("camera.link_frame", &Options::camera_link_frame,
              "Camera body frame (x forward), parent of camera.frame_id")
-        .check_with([](const Options& o) -> std::optional<std::string> {
-          auto r = o.simulation_options();
-          if (!r) return r.error().message;
-          return std::nullopt;
-        });
+        .check_with([](const Options& o) { return o.simulation_options(); });
     return s;
   }();
   return schema;

@@ -106,11 +106,7 @@ struct NavigationOptions {
           .nest("", &N::navigation, NavigatorOptions::schema())
           .without("costmap.robot_radius")
           .without("controller.robot_radius")
-          .check_with([](const N& o) -> std::optional<std::string> {
-            auto r = o.navigator().validate();
-            if (!r) return r.error().message;
-            return std::nullopt;
-          });
+          .check_with([](const N& o) { return o.navigator().validate(); });
       return s;
     }();
     return schema;

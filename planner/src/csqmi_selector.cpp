@@ -21,11 +21,7 @@ const options::Schema<CsqmiSelectorOptions>& CsqmiSelectorOptions::schema() {
         .nest("", &CsqmiSelectorOptions::skeleton, SkeletonOptions::schema())
         .without("clearance")  // the robot's radius, shared by every planner (PlannerCommon)
         .nest("", &CsqmiSelectorOptions::partition, PartitionOptions::schema())
-        .check_with([](const CsqmiSelectorOptions& v) -> std::optional<std::string> {
-          auto r = v.validate();
-          if (r) return std::nullopt;
-          return r.error().message;
-        });
+        .check_with([](const CsqmiSelectorOptions& v) { return v.validate(); });
     return o;
   }();
   return s;

@@ -21,11 +21,7 @@ const options::Schema<NbvLinesOptions>& NbvLinesOptions::schema() {
     o.nest("", &NbvLinesOptions::sampling, SampledViewOptions::schema())
         .without("clearance")  // the robot's radius, shared by every planner (PlannerCommon)
         .nest("", &NbvLinesOptions::lines, lines)
-        .check_with([](const NbvLinesOptions& v) -> std::optional<std::string> {
-          auto r = v.validate();
-          if (r) return std::nullopt;
-          return r.error().message;
-        });
+        .check_with([](const NbvLinesOptions& v) { return v.validate(); });
     return o;
   }();
   return s;

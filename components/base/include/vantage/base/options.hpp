@@ -83,6 +83,29 @@ concept HasValidate = requires(const T& t) {
   { t.validate().error().message } -> std::convertible_to<std::string>;
 };
 
+/// A number from an integer or a real value; nullopt for any other kind.
+inline std::optional<double> real_of(const Value& v) {
+  if (const auto* d = std::get_if<double>(&v)) return *d;
+  if (const auto* i = std::get_if<std::int64_t>(&v)) return static_cast<double>(*i);
+  return std::nullopt;
+}
+
+/// A check returning either optional<string> (the problem) or a result (operator bool,
+/// error().message), as one returning optional<string>.
+template <typename T, typename F>
+std::function<std::optional<std::string>(const T&)> as_check(F check) {
+  using R = std::invoke_result_t<F, const T&>;
+  if constexpr (std::is_convertible_v<R, std::optional<std::string>>) {
+    return check;
+  } else {
+    return [check = std::move(check)](const T& o) -> std::optional<std::string> {
+      auto r = check(o);
+      if (r) return std::nullopt;
+      return std::string(r.error().message);
+    };
+  }
+}
+
 template <typename V>
 std::string describe_range(const Range<V>& r) {
   return fmt::format("{}{}, {}{}", r.min_exclusive ? "(" : "[", r.min, r.max,
@@ -102,11 +125,7 @@ class Schema {
 
   Schema() {
     if constexpr (detail::HasValidate<T>) {
-      check_ = [](const T& o) -> std::optional<std::string> {
-        auto r = o.validate();
-        if (r) return std::nullopt;
-        return std::string(r.error().message);
-      };
+      check_ = detail::as_check<T>([](const T& o) { return o.validate(); });
     }
   }
 
@@ -161,14 +180,9 @@ class Schema {
     };
     const std::string n = f.name;
     f.set = [at, range, n](void* o, const Value& v) -> std::optional<std::string> {
-      double x = 0.0;
-      if (const auto* d = std::get_if<double>(&v)) {
-        x = *d;
-      } else if (const auto* i = std::get_if<std::int64_t>(&v)) {
-        x = static_cast<double>(*i);
-      } else {
-        return n + ": a number is required";
-      }
+      const std::optional<double> real = detail::real_of(v);
+      if (!real) return n + ": a number is required";
+      const double x = *real;
       if (!range.contains(x)) {
         return fmt::format("{}: {} is outside ", n, x) + detail::describe_range(range);
       }
@@ -190,14 +204,9 @@ class Schema {
     };
     const std::string n = f.name;
     f.set = [member, range, n](void* o, const Value& v) -> std::optional<std::string> {
-      double x = 0.0;
-      if (const auto* d = std::get_if<double>(&v)) {
-        x = *d;
-      } else if (const auto* i = std::get_if<std::int64_t>(&v)) {
-        x = static_cast<double>(*i);
-      } else {
-        return n + ": a number of seconds is required";
-      }
+      const std::optional<double> real = detail::real_of(v);
+      if (!real) return n + ": a number of seconds is required";
+      const double x = *real;
       if (!range.contains(x)) {
         return fmt::format("{}: {} s is outside ", n, x) + detail::describe_range(range);
       }
@@ -375,9 +384,17 @@ class Schema {
     std::erase_if(fields_, [&](const Field& f) { return f.name == name; });
     return *this;
   }
-  /// Replaces the cross-field check (default: T::validate()).
+  /// Replaces the cross-field check (default: T::validate()); {} removes it.
   Schema& check_with(Check check) {
     check_ = std::move(check);
+    return *this;
+  }
+  /// The same with a callable returning optional<string> or a result (operator bool,
+  /// error().message): check_with([](const T& o) { return o.part.validate(); }).
+  template <typename F>
+    requires std::invocable<const F&, const T&>
+  Schema& check_with(F check) {
+    check_ = detail::as_check<T>(std::move(check));
     return *this;
   }
 
