@@ -67,10 +67,10 @@ TEST(AngleGridTest, OptionsAreValidated) {
   auto bad = [](auto change) {
     AngleGridOptions o;
     change(o);
-    auto r = validate(o);
+    auto r = o.validate();
     return !r.has_value() && r.error().code == AngleGridError::kInvalidOptions;
   };
-  EXPECT_TRUE(validate(AngleGridOptions{}).has_value());
+  EXPECT_TRUE(AngleGridOptions{}.validate().has_value());
   EXPECT_TRUE(bad([](AngleGridOptions& o) { o.bins = 0; }));
   EXPECT_TRUE(bad([](AngleGridOptions& o) { o.bins = 361; }));
   EXPECT_TRUE(bad([](AngleGridOptions& o) { o.resolution = 0.0; }));

@@ -100,7 +100,7 @@ TEST(PanoramaTest, OptionsAreValidated) {
     auto r = PanoramaBuilder::create(test_camera(), centre_pose(), o);
     return !r.has_value() && r.error().code == PanoramaError::kInvalidOptions;
   };
-  EXPECT_TRUE(validate(PanoramaOptions{}).has_value());
+  EXPECT_TRUE(PanoramaOptions{}.validate().has_value());
   EXPECT_TRUE(invalid([](PanoramaOptions& o) { o.columns = 2; }));
   EXPECT_TRUE(invalid([](PanoramaOptions& o) { o.min_depth = 0.0; }));
   EXPECT_TRUE(invalid([](PanoramaOptions& o) { o.max_depth = 0.2; }));

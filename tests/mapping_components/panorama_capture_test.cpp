@@ -250,41 +250,48 @@ TEST(PanoramaCaptureTest, WithoutTransformsTheCaptureFailsNamingThem) {
   EXPECT_DOUBLE_EQ(robot.commands().back().angular().z(), 0.0) << "the base is stopped";
 }
 
+// The capture and a caller, without a robot: for what the service answers.
+struct CaptureAlone {
+  CaptureAlone()
+      : context(testing::make_context()),
+        capture(testing::make_component("vantage::mapping::PanoramaCapture", context, {})),
+        caller(context),
+        executor({.clock_publish_period = Duration(0)}, context) {
+    if (capture) executor.add_node(*capture);
+    executor.add_node(caller.node);
+  }
+  std::shared_ptr<Context> context;
+  std::unique_ptr<Node> capture;
+  Caller caller;
+  SimulationExecutor executor;
+};
+
 TEST(PanoramaCaptureTest, RefusesASpeedOutOfRange) {
-  auto context = testing::make_context();
-  auto capture = testing::make_component("vantage::mapping::PanoramaCapture", context, {});
-  ASSERT_TRUE(capture);
-  Caller caller(context);
-  SimulationExecutor executor({.clock_publish_period = Duration(0)}, context);
-  executor.add_node(*capture);
-  executor.add_node(caller.node);
-  executor.run_until(Time::from_seconds(0.05));
-  caller.request(3, 5.0);
-  executor.run_until(Time::from_seconds(0.1));
-  ASSERT_EQ(caller.replies.size(), 1u);
-  EXPECT_FALSE(caller.replies[0]->accepted());
-  EXPECT_NE(caller.replies[0]->message().find("angular_speed"), std::string::npos);
-  EXPECT_TRUE(caller.status_log.empty());
+  CaptureAlone rig;
+  ASSERT_TRUE(rig.capture);
+  rig.executor.run_until(Time::from_seconds(0.05));
+  rig.caller.request(3, 5.0);
+  rig.executor.run_until(Time::from_seconds(0.1));
+  ASSERT_EQ(rig.caller.replies.size(), 1u);
+  EXPECT_FALSE(rig.caller.replies[0]->accepted());
+  EXPECT_NE(rig.caller.replies[0]->message().find("angular_speed"), std::string::npos);
+  EXPECT_TRUE(rig.caller.status_log.empty());
 }
+
 TEST(PanoramaCaptureTest, ParametersSetAtRunTimeApplyFromTheNextCapture) {
-  auto context = testing::make_context();
-  auto capture = testing::make_component("vantage::mapping::PanoramaCapture", context, {});
-  ASSERT_TRUE(capture);
-  Caller caller(context);
-  SimulationExecutor executor({.clock_publish_period = Duration(0)}, context);
-  executor.add_node(*capture);
-  executor.add_node(caller.node);
-  ParameterStore& parameters = capture->parameters();
+  CaptureAlone rig;
+  ASSERT_TRUE(rig.capture);
+  ParameterStore& parameters = rig.capture->parameters();
   EXPECT_TRUE(parameters.set("angular_speed", 0.5).successful);
   EXPECT_FALSE(parameters.set("angular_speed", 5.0).successful) << "out of range";
   EXPECT_FALSE(parameters.set("control_period_s", 0.1).successful) << "the timer's period";
   EXPECT_FALSE(parameters.set("max_depth", 0.2).successful) << "below min_depth";
-  caller.request(1, 0.0);
-  executor.run_until(Time::from_seconds(0.05));
-  ASSERT_EQ(caller.replies.size(), 1u);
-  EXPECT_TRUE(caller.replies[0]->accepted());
-  EXPECT_NE(caller.replies[0]->message().find("0.50 rad/s"), std::string::npos)
-      << caller.replies[0]->message();
+  rig.caller.request(1, 0.0);
+  rig.executor.run_until(Time::from_seconds(0.05));
+  ASSERT_EQ(rig.caller.replies.size(), 1u);
+  EXPECT_TRUE(rig.caller.replies[0]->accepted());
+  EXPECT_NE(rig.caller.replies[0]->message().find("0.50 rad/s"), std::string::npos)
+      << rig.caller.replies[0]->message();
 }
 
 }  // namespace

@@ -5,7 +5,6 @@
 #include <cstring>
 #include <limits>
 #include <optional>
-#include <string>
 #include <utility>
 
 #include <vantage/base/options.hpp>
@@ -91,19 +90,15 @@ const options::Schema<AngleGridOptions>& AngleGridOptions::schema() {
              "Longer readings clear up to it and mark no occupied cell")
         .add("max_clearing_range", &O::max_clearing_range, {0.0, kInf}, "m",
              "A beam without return clears up to it (bounded by the scan's range_max); 0 = none");
-    s.check_with([](const O& o) -> std::optional<std::string> {
-      auto valid = validate(o);
-      if (valid) return std::nullopt;
-      return valid.error().message;
-    });
     return s;
   }();
   return s;
 }
 
-Result<void, AngleGridError> validate(const AngleGridOptions& o) {
+Result<void, AngleGridError> AngleGridOptions::validate() const {
   using E = AngleGridError;
-  if (auto e = AngleGridOptions::schema().check_fields(o)) {
+  const AngleGridOptions& o = *this;
+  if (auto e = schema().check_fields(o)) {
     return fail(E::kInvalidOptions, "angle grid: {}", *e);
   }
   if (!std::has_single_bit(static_cast<unsigned>(o.tile_size))) {
@@ -154,7 +149,7 @@ AngleGrid& AngleGrid::operator=(AngleGrid&&) noexcept = default;
 AngleGrid::~AngleGrid() = default;
 
 Result<AngleGrid, AngleGridError> AngleGrid::create(const AngleGridOptions& options) {
-  if (auto ok = validate(options); !ok) return std::unexpected(ok.error());
+  if (auto ok = options.validate(); !ok) return std::unexpected(ok.error());
   return AngleGrid(options);
 }
 

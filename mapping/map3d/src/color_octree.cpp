@@ -9,18 +9,6 @@
 
 namespace vantage::mapping {
 
-namespace {
-
-Result<void, Map3dError> validate(const ColorOctreeOptions& o) {
-  using E = Map3dError;
-  if (auto e = ColorOctreeOptions::schema().check_fields(o)) {
-    return fail(E::kInvalidOptions, "color octree: {}", *e);
-  }
-  return {};
-}
-
-}  // namespace
-
 const options::Schema<ColorOctreeOptions>& ColorOctreeOptions::schema() {
   using O = ColorOctreeOptions;
   static const options::Schema<O> s = [] {
@@ -49,6 +37,13 @@ const options::Schema<ColorOctreeOptions>& ColorOctreeOptions::schema() {
   return s;
 }
 
+Result<void, Map3dError> ColorOctreeOptions::validate() const {
+  if (auto e = schema().check_fields(*this)) {
+    return fail(Map3dError::kInvalidOptions, "color octree: {}", *e);
+  }
+  return {};
+}
+
 ColorOctreeMap::ColorOctreeMap(const ColorOctreeOptions& options)
     : options_(options), tree_(std::make_unique<octomap::ColorOcTree>(options.resolution)) {
   tree_->setProbHit(options.probability_hit);
@@ -62,7 +57,7 @@ ColorOctreeMap& ColorOctreeMap::operator=(ColorOctreeMap&&) noexcept = default;
 ColorOctreeMap::~ColorOctreeMap() = default;
 
 Result<ColorOctreeMap, Map3dError> ColorOctreeMap::create(const ColorOctreeOptions& options) {
-  if (auto ok = validate(options); !ok) return std::unexpected(ok.error());
+  if (auto ok = options.validate(); !ok) return std::unexpected(ok.error());
   return ColorOctreeMap(options);
 }
 

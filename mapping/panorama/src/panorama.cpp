@@ -1,7 +1,5 @@
 #include <algorithm>
 #include <cmath>
-#include <optional>
-#include <string>
 
 #include <vantage/base/options.hpp>
 #include <vantage/base/pose2.hpp>
@@ -124,19 +122,15 @@ const options::Schema<PanoramaOptions>& PanoramaOptions::schema() {
              "Camera yaw between stitched frames (0 = all)")
         .add("fill_holes", &O::fill_holes,
              "Fill single-pixel gaps between two agreeing neighbours");
-    s.check_with([](const O& o) -> std::optional<std::string> {
-      auto valid = validate(o);
-      if (valid) return std::nullopt;
-      return valid.error().message;
-    });
     return s;
   }();
   return s;
 }
 
-Result<void, PanoramaError> validate(const PanoramaOptions& o) {
+Result<void, PanoramaError> PanoramaOptions::validate() const {
   using E = PanoramaError;
-  if (auto e = PanoramaOptions::schema().check_fields(o)) {
+  const PanoramaOptions& o = *this;
+  if (auto e = schema().check_fields(o)) {
     return fail(E::kInvalidOptions, "panorama: {}", *e);
   }
   if (auto p = CylindricalProjection::from_fov(o.columns, o.elevation_min, o.elevation_max); !p) {
@@ -155,7 +149,7 @@ Result<PanoramaBuilder, PanoramaError> PanoramaBuilder::create(const PinholeCame
                                                                const Eigen::Isometry3d& centre,
                                                                const PanoramaOptions& options) {
   using E = PanoramaError;
-  if (auto ok = validate(options); !ok) return std::unexpected(ok.error());
+  if (auto ok = options.validate(); !ok) return std::unexpected(ok.error());
   if (camera.width <= 0 || camera.height <= 0 || !(camera.fx > 0.0) || !(camera.fy > 0.0) ||
       !std::isfinite(camera.cx) || !std::isfinite(camera.cy)) {
     return fail(E::kInvalidOptions, "panorama: invalid camera intrinsics ({}x{}, fx {}, fy {})",

@@ -58,12 +58,12 @@ struct AngleGridOptions {
   /// (nothing when that is infinite); 0 disables clearing by no-return beams.
   double max_clearing_range = std::numeric_limits<double>::infinity();
 
-  /// Each option with its range, unit and description (origin as origin_x and origin_y); the
-  /// cross-field check is validate() below.
+  /// Ranges (schema()), then a power-of-two tile size and log-odds bounds that the quantum
+  /// represents.
+  Result<void, AngleGridError> validate() const;
+  /// Each option with its range, unit and description (origin as origin_x and origin_y).
   static const options::Schema<AngleGridOptions>& schema();
 };
-
-Result<void, AngleGridError> validate(const AngleGridOptions& options);
 
 /// What a receiver must share with the source grid to apply its tiles.
 struct AngleGridLayout {

@@ -43,7 +43,9 @@ struct ColorOctreeOptions {
   /// OctoMap's discretised insertion: one ray per end voxel instead of one per point.
   bool discretize = true;
 
-  /// Each option with its range, unit and description (ColorOctreeMap::create() checks them).
+  /// The ranges of schema() (ColorOctreeMap::create() checks them).
+  Result<void, Map3dError> validate() const;
+  /// Each option with its range, unit and description.
   static const options::Schema<ColorOctreeOptions>& schema();
 };
 

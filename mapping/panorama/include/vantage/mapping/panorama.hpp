@@ -100,12 +100,12 @@ struct PanoramaOptions {
   bool fill_holes = true;
   std::string frame_id = "map";
 
+  /// Ranges (schema()), then an elevation band and depth range that make sense and a frame.
+  Result<void, PanoramaError> validate() const;
   /// Each option with its range, unit and description (frame_id is the caller's: not among
-  /// them); the cross-field check is validate() below.
+  /// them).
   static const options::Schema<PanoramaOptions>& schema();
 };
-
-Result<void, PanoramaError> validate(const PanoramaOptions& options);
 
 /// Accepts the frames of one 360 degree turn as they come and stitches them (forward mapping of
 /// every depth pixel through its 3D point, so that a camera off the rotation axis is handled
