@@ -108,6 +108,10 @@ struct SlamNodeOptions {
       constexpr double kBig = 1e6;
       options::Schema<O> s;
       s.nest("", &O::filter, slam::SlamOptions::schema())
+          .without("particles")
+          .add_integer<int>(
+              "particles", [](auto& o) -> auto& { return o.filter.particles; }, {1, 10000}, "",
+              "Number of particles")
           .add("throttle_scans", &O::throttle_scans, {1, 1000}, "", "Use every n-th scan")
           .add("maxRange", &O::max_range, {-1.0, kBig}, "m",
                "Beams longer than this are ignored (-1: scan range_max - 0.01)")

@@ -281,6 +281,7 @@ TEST(SlamComponentTest, BadParametersAreRejected) {
   };
   const std::vector<Case> cases = {
       {{{"particles", std::int64_t{0}}}, "particles"},
+      {{{"particles", std::int64_t{20000}}}, "particles"},
       {{{"delta", -0.05}}, "delta"},
       {{{"maxRange", 10.0}, {"maxUrange", 20.0}}, "maxUrange"},
       {{{"mode", std::string("slam")}}, "mode"},

@@ -38,7 +38,8 @@ const options::Schema<SlamOptions>& SlamOptions::schema() {
     constexpr double kBig = 1e6;
     options::Schema<O> s;
     // Filter.
-    s.add("particles", &O::particles, {1, 10000}, "", "Number of particles")
+    // Up to 100000 for offline runs (slam-eval --particles); the Slam component allows 10000.
+    s.add("particles", &O::particles, {1, 100000}, "", "Number of particles")
         .add("resampleThreshold", &O::resample_threshold, {0.0, 1.0}, "",
              "Resample when Neff < resampleThreshold * particles")
         .add("proposal", &O::proposal,
