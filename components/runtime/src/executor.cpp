@@ -5,7 +5,6 @@
 
 #include <rosgraph_msgs/msg/clock.hpp>
 
-#include <vantage/detail/node_internals.hpp>
 #include <vantage/node.hpp>
 
 namespace vantage {
@@ -35,7 +34,7 @@ Executor::Executor(std::shared_ptr<Context> context)
 Executor::~Executor() {
   context_->remove_shutdown_signal(&signal_);
   std::lock_guard lock(nodes_mutex_);
-  for (Node* n : nodes_) detail::NodeAccess::core(*n).detach_executor(this, &signal_);
+  for (Node* n : nodes_) n->detach_executor(this, &signal_);
 }
 
 void Executor::add_node(Node& node) {
@@ -44,7 +43,7 @@ void Executor::add_node(Node& node) {
     if (std::find(nodes_.begin(), nodes_.end(), &node) != nodes_.end()) return;
     nodes_.push_back(&node);
   }
-  detail::NodeAccess::core(node).attach_executor(this, &signal_);
+  node.attach_executor(this, &signal_);
   signal_.notify();
 }
 
@@ -53,10 +52,9 @@ void Executor::remove_node(Node& node) {
     std::lock_guard lock(nodes_mutex_);
     std::erase(nodes_, &node);
   }
-  detail::NodeCore& core = detail::NodeAccess::core(node);
-  core.detach_executor(this, &signal_);
+  node.detach_executor(this, &signal_);
   // Wait for a callback of this node that another thread may be running.
-  std::lock_guard wait(core.callback_mutex());
+  std::lock_guard wait(node.callback_mutex());
 }
 
 std::vector<Node*> Executor::nodes_snapshot() {
@@ -79,7 +77,7 @@ bool Executor::try_execute_inline(Node& node, detail::Waitable& waitable) {
   if (idle == Idle::kBusy) return false;
   std::shared_ptr<detail::Waitable> keep = waitable.weak_from_this().lock();
   if (!keep) return false;
-  std::unique_lock callbacks(detail::NodeAccess::core(node).callback_mutex(), std::try_to_lock);
+  std::unique_lock callbacks(node.callback_mutex(), std::try_to_lock);
   if (!callbacks.owns_lock()) return false;
   guarded(node, "subscription", [&] { waitable.execute(); });
   callbacks.unlock();
@@ -102,7 +100,7 @@ std::unique_lock<std::mutex> Executor::lock_member(Node* node) {
   // A node whose callback runs on another thread is skipped; it is visited again next round.
   std::lock_guard lock(nodes_mutex_);
   if (std::find(nodes_.begin(), nodes_.end(), node) == nodes_.end()) return {};
-  return std::unique_lock(detail::NodeAccess::core(*node).callback_mutex(), std::try_to_lock);
+  return std::unique_lock(node->callback_mutex(), std::try_to_lock);
 }
 
 bool Executor::run_ready() {
@@ -118,9 +116,9 @@ bool Executor::run_ready() {
     if (!callbacks.owns_lock()) continue;
     waitables.clear();
     timers.clear();
-    detail::NodeAccess::core(*node).collect_ready(waitables, timers);
+    node->collect_ready(waitables, timers);
     for (auto& t : timers) {
-      guarded(*node, "timer", [&] { detail::TimerAccess::fire(*t); });
+      guarded(*node, "timer", [&] { t->fire(); });
       ran = true;
     }
     for (auto& w : waitables) {
@@ -137,10 +135,9 @@ bool Executor::run_ready() {
 Duration Executor::time_to_next_wall_deadline() {
   Duration best(-1);
   for (Node* node : nodes_snapshot()) {
-    for (const auto& t : detail::NodeAccess::core(*node).entities().timers) {
+    for (const auto& t : node->entities().timers) {
       if (t->is_canceled() || t->clock().type() == ClockType::kSimulated) continue;
-      const Duration d =
-          std::max(Duration(0), detail::TimerAccess::next_deadline(*t) - t->clock().now());
+      const Duration d = std::max(Duration(0), t->next_deadline() - t->clock().now());
       if (best.count() < 0 || d < best) best = d;
     }
   }
@@ -252,9 +249,9 @@ bool SimulationExecutor::step(Time limit) {
   }
   Time next(INT64_MAX);
   for (Node* node : nodes_snapshot()) {
-    for (const auto& t : detail::NodeAccess::core(*node).entities().timers) {
+    for (const auto& t : node->entities().timers) {
       if (t->is_canceled() || t->clock().type() != ClockType::kSimulated) continue;
-      next = std::min(next, detail::TimerAccess::next_deadline(*t));
+      next = std::min(next, t->next_deadline());
     }
   }
   if (clock_publisher_) {

@@ -4,7 +4,6 @@
 #include <mutex>
 #include <stdexcept>
 
-#include <vantage/detail/node_internals.hpp>
 #include <vantage/names.hpp>
 #include <vantage/node.hpp>
 
@@ -44,7 +43,7 @@ struct GenericSubscription::Impl : public dds::DataReaderListener {
         queued.store(queue.size());
       }
       received.fetch_add(1);
-      detail::NodeAccess::core(node).notify();
+      node.notify();
     }
   }
 };
@@ -92,7 +91,7 @@ std::shared_ptr<GenericSubscription> create_generic_subscription(
     GenericSubscription::Callback callback) {
   auto sub = std::make_shared<GenericSubscription>(node, node.resolve_topic(topic), dds_type, qos,
                                                    std::move(callback));
-  detail::add_waitable(node, sub);
+  node.add_waitable(sub);
   return sub;
 }
 

@@ -9,7 +9,6 @@
 #include <rcl_interfaces/srv/list_parameters.hpp>
 #include <rcl_interfaces/srv/set_parameters.hpp>
 
-#include <vantage/detail/node_internals.hpp>
 #include <vantage/executor.hpp>
 #include <vantage/logging.hpp>
 #include <vantage/parameter_file.hpp>
@@ -63,8 +62,7 @@ Node::Node(std::string_view default_name, const NodeOptions& options)
       fqn_(join_name(namespace_, name_)),
       remappings_(options.remappings),
       logger_(make_logger(logger_name(fqn_))),
-      parameters_(initial_values(options, fqn_)),
-      core_(std::make_unique<detail::NodeCore>(*this)) {
+      parameters_(initial_values(options, fqn_)) {
   validate_node_name(name_, namespace_);
   ParameterDescriptor sim_time;
   sim_time.description = "Read time from /clock (simulated time) instead of the system clock";
@@ -77,7 +75,12 @@ Node::Node(std::string_view default_name, const NodeOptions& options)
 Node::~Node() {
   // A node destroyed while still added to an executor leaves it first, so that the executor
   // never visits freed memory.
-  if (Executor* executor = core_->executor()) executor->remove_node(*this);
+  Executor* executor = nullptr;
+  {
+    std::shared_lock lock(executor_mutex_);
+    executor = executor_;
+  }
+  if (executor != nullptr) executor->remove_node(*this);
   internal_entities_.clear();
 }
 
@@ -89,13 +92,13 @@ std::string Node::resolve_topic(std::string_view name) const {
 
 std::shared_ptr<Timer> Node::create_timer(Duration period, std::function<void()> callback) {
   auto timer = std::make_shared<Timer>(*this, *clock_, period, std::move(callback));
-  core_->add_timer(timer);
+  add_timer(timer);
   return timer;
 }
 
 std::shared_ptr<Timer> Node::create_wall_timer(Duration period, std::function<void()> callback) {
   auto timer = std::make_shared<Timer>(*this, context_->steady_clock(), period, std::move(callback));
-  core_->add_timer(timer);
+  add_timer(timer);
   return timer;
 }
 
@@ -109,6 +112,97 @@ std::vector<std::string> Node::configuration_errors() const {
   std::lock_guard lock(mutex_);
   out.insert(out.end(), configuration_errors_.begin(), configuration_errors_.end());
   return out;
+}
+
+void Node::add_waitable(const std::shared_ptr<detail::Waitable>& waitable) {
+  {
+    std::lock_guard lock(mutex_);
+    waitables_.push_back(waitable);
+    ++version_;
+  }
+  notify();
+}
+
+void Node::add_timer(const std::shared_ptr<Timer>& timer) {
+  {
+    std::lock_guard lock(mutex_);
+    timers_.push_back(timer);
+    ++version_;
+  }
+  notify();
+}
+
+Node::Entities Node::entities() {
+  Entities out;
+  std::lock_guard lock(mutex_);
+  std::erase_if(waitables_, [](const auto& w) { return w.expired(); });
+  std::erase_if(timers_, [](const auto& w) { return w.expired(); });
+  for (const auto& w : waitables_) {
+    if (auto s = w.lock()) out.waitables.push_back(std::move(s));
+  }
+  for (const auto& t : timers_) {
+    if (auto s = t.lock()) out.timers.push_back(std::move(s));
+  }
+  return out;
+}
+
+void Node::collect_ready(std::vector<std::shared_ptr<detail::Waitable>>& waitables,
+                         std::vector<std::shared_ptr<Timer>>& timers) {
+  std::lock_guard lock(mutex_);
+  bool expired = false;
+  for (const auto& t : timers_) {
+    auto s = t.lock();
+    if (!s) {
+      expired = true;
+    } else if (s->is_ready()) {
+      timers.push_back(std::move(s));
+    }
+  }
+  for (const auto& w : waitables_) {
+    auto s = w.lock();
+    if (!s) {
+      expired = true;
+    } else if (s->has_work()) {
+      waitables.push_back(std::move(s));
+    }
+  }
+  if (expired) {
+    std::erase_if(waitables_, [](const auto& w) { return w.expired(); });
+    std::erase_if(timers_, [](const auto& w) { return w.expired(); });
+  }
+}
+
+std::uint64_t Node::entities_version() const {
+  std::lock_guard lock(mutex_);
+  return version_;
+}
+
+void Node::attach_executor(Executor* executor, WakeSignal* signal) {
+  {
+    std::unique_lock lock(executor_mutex_);
+    executor_ = executor;
+  }
+  signal_.store(signal);
+  if (clock_->type() == ClockType::kSimulated) clock_->add_listener(signal);
+}
+
+void Node::detach_executor(Executor* executor, WakeSignal* signal) {
+  WakeSignal* expected = signal;
+  signal_.compare_exchange_strong(expected, nullptr);
+  {
+    std::unique_lock lock(executor_mutex_);
+    if (executor_ == executor) executor_ = nullptr;
+  }
+  if (clock_->type() == ClockType::kSimulated) clock_->remove_listener(signal);
+}
+
+void Node::deliver_from_transport(detail::Waitable& waitable) {
+  std::shared_lock lock(executor_mutex_);
+  if (executor_ == nullptr || !executor_->try_execute_inline(*this, waitable)) notify();
+}
+
+void Node::notify() {
+  if (WakeSignal* s = signal_.load()) s->notify();
 }
 
 void Node::start_parameter_services() {
@@ -162,108 +256,4 @@ void Node::start_parameter_services() {
   internal_entities_ = {get, set, list, describe, types};
 }
 
-// ---------------------------------------------------------------------------------------------
-namespace detail {
-
-void add_waitable(Node& node, const std::shared_ptr<Waitable>& waitable) {
-  NodeAccess::core(node).add_waitable(waitable);
-}
-
-void NodeCore::add_waitable(const std::shared_ptr<Waitable>& waitable) {
-  {
-    std::lock_guard lock(mutex_);
-    waitables_.push_back(waitable);
-    ++version_;
-  }
-  notify();
-}
-
-void NodeCore::add_timer(const std::shared_ptr<Timer>& timer) {
-  {
-    std::lock_guard lock(mutex_);
-    timers_.push_back(timer);
-    ++version_;
-  }
-  notify();
-}
-
-NodeCore::Entities NodeCore::entities() {
-  Entities out;
-  std::lock_guard lock(mutex_);
-  std::erase_if(waitables_, [](const auto& w) { return w.expired(); });
-  std::erase_if(timers_, [](const auto& w) { return w.expired(); });
-  for (const auto& w : waitables_) {
-    if (auto s = w.lock()) out.waitables.push_back(std::move(s));
-  }
-  for (const auto& t : timers_) {
-    if (auto s = t.lock()) out.timers.push_back(std::move(s));
-  }
-  return out;
-}
-
-void NodeCore::collect_ready(std::vector<std::shared_ptr<Waitable>>& waitables,
-                             std::vector<std::shared_ptr<Timer>>& timers) {
-  std::lock_guard lock(mutex_);
-  bool expired = false;
-  for (const auto& t : timers_) {
-    auto s = t.lock();
-    if (!s) {
-      expired = true;
-    } else if (TimerAccess::is_ready(*s)) {
-      timers.push_back(std::move(s));
-    }
-  }
-  for (const auto& w : waitables_) {
-    auto s = w.lock();
-    if (!s) {
-      expired = true;
-    } else if (s->has_work()) {
-      waitables.push_back(std::move(s));
-    }
-  }
-  if (expired) {
-    std::erase_if(waitables_, [](const auto& w) { return w.expired(); });
-    std::erase_if(timers_, [](const auto& w) { return w.expired(); });
-  }
-}
-
-std::uint64_t NodeCore::entities_version() const {
-  std::lock_guard lock(mutex_);
-  return version_;
-}
-
-Executor* NodeCore::executor() {
-  std::shared_lock lock(executor_mutex_);
-  return executor_;
-}
-
-void NodeCore::attach_executor(Executor* executor, WakeSignal* signal) {
-  {
-    std::unique_lock lock(executor_mutex_);
-    executor_ = executor;
-  }
-  signal_.store(signal);
-  if (node_.clock().type() == ClockType::kSimulated) node_.clock().add_listener(signal);
-}
-
-void NodeCore::detach_executor(Executor* executor, WakeSignal* signal) {
-  WakeSignal* expected = signal;
-  signal_.compare_exchange_strong(expected, nullptr);
-  {
-    std::unique_lock lock(executor_mutex_);
-    if (executor_ == executor) executor_ = nullptr;
-  }
-  if (node_.clock().type() == ClockType::kSimulated) node_.clock().remove_listener(signal);
-}
-
-void NodeCore::deliver_from_transport(Waitable& waitable) {
-  std::shared_lock lock(executor_mutex_);
-  if (executor_ == nullptr || !executor_->try_execute_inline(node_, waitable)) notify();
-}
-
-void NodeCore::notify() {
-  if (WakeSignal* s = signal_.load()) s->notify();
-}
-
-}  // namespace detail
 }  // namespace vantage

@@ -7,7 +7,6 @@
 #include <fastdds/dds/publisher/DataWriterListener.hpp>
 #include <fastdds/rtps/common/InstanceHandle.h>
 
-#include <vantage/detail/node_internals.hpp>
 #include <vantage/node.hpp>
 
 #include "dds_participant.hpp"
@@ -162,7 +161,7 @@ struct ServiceBase::Impl : public dds::DataReaderListener {
       queue.push_back(std::move(r));
       queued.store(queue.size());
     }
-    NodeAccess::core(node).notify();
+    node.notify();
   }
 
   void on_data_available(dds::DataReader* r) override {
@@ -340,7 +339,7 @@ void ClientBase::deliver(std::uint64_t request_id, std::shared_ptr<const void> r
     c.pending.erase(it);
     c.ready_count.store(c.ready.size());
   }
-  NodeAccess::core(c.node).notify();
+  c.node.notify();
 }
 
 bool ClientBase::has_work() const { return impl_->ready_count.load() > 0; }

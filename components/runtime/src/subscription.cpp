@@ -2,7 +2,6 @@
 #include <deque>
 #include <thread>
 
-#include <vantage/detail/node_internals.hpp>
 #include <vantage/node.hpp>
 
 #include "dds_participant.hpp"
@@ -147,9 +146,9 @@ void SubscriptionBase::enqueue(std::shared_ptr<const void> message, const Messag
   }
   s.received.fetch_add(1, std::memory_order_relaxed);
   if (info.from_intra_process) {
-    NodeAccess::core(s.node).notify();
+    s.node.notify();
   } else {
-    NodeAccess::core(s.node).deliver_from_transport(*this);
+    s.node.deliver_from_transport(*this);
   }
 }
 

@@ -19,16 +19,12 @@
 
 #include <vantage/clock.hpp>
 #include <vantage/context.hpp>
+#include <vantage/detail/entities.hpp>
 
 namespace vantage {
 
 class Node;
 class Timer;
-
-namespace detail {
-class NodeCore;
-class Waitable;
-}  // namespace detail
 
 class Executor {
  public:
@@ -54,6 +50,12 @@ class Executor {
   void cancel();
   bool canceled() const { return canceled_.load(); }
 
+  /// Transport threads call this for a message that just arrived from another process: when
+  /// the executor is idle and allows it, the callback runs right here (saving a thread
+  /// wake-up), still serialized with every other callback of the executor. False when the
+  /// message must wait for the executor thread.
+  bool try_execute_inline(Node& node, detail::Waitable& waitable);
+
  protected:
   enum class Idle : int { kBusy, kSpinning, kWaitingForCaller };
   void wait_idle(std::uint64_t seen, Duration timeout, Idle why);
@@ -78,14 +80,6 @@ class Executor {
 
   std::mutex nodes_mutex_;
   std::vector<Node*> nodes_;
-
- private:
-  friend class detail::NodeCore;
-  /// Transport threads call this (through the node) for a message that just arrived from
-  /// another process: when the executor is idle and allows it, the callback runs right here
-  /// (saving a thread wake-up), still serialized with every other callback of the executor.
-  /// False when the message must wait for the executor thread.
-  bool try_execute_inline(Node& node, detail::Waitable& waitable);
 };
 
 class SingleThreadedExecutor : public Executor {

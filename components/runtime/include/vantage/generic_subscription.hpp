@@ -23,12 +23,11 @@ class GenericSubscription : public detail::Waitable {
                       const QoS& qos, Callback callback);
   ~GenericSubscription() override;
 
+  bool has_work() const override;
+  bool execute() override;
   std::uint64_t received_count() const;
 
  private:
-  bool has_work() const override;
-  bool execute() override;
-
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };

@@ -5,6 +5,7 @@
 
 #include <memory>
 #include <mutex>
+#include <shared_mutex>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -21,10 +22,7 @@
 
 namespace vantage {
 
-namespace detail {
-class NodeCore;
-struct NodeAccess;
-}  // namespace detail
+class Executor;
 
 struct NodeOptions {
   std::string name;                 ///< replaces the node's default name when not empty
@@ -72,7 +70,7 @@ class Node {
                                                        F&& callback) {
     auto sub = std::make_shared<Subscription<T>>(*this, resolve_topic(topic), qos,
                                                  std::forward<F>(callback));
-    detail::add_waitable(*this, sub);
+    add_waitable(sub);
     return sub;
   }
 
@@ -85,14 +83,14 @@ class Node {
   std::shared_ptr<ServiceServer<S>> create_service(std::string_view name,
                                                    typename ServiceServer<S>::Callback callback) {
     auto srv = std::make_shared<ServiceServer<S>>(*this, resolve_topic(name), std::move(callback));
-    detail::add_waitable(*this, srv);
+    add_waitable(srv);
     return srv;
   }
 
   template <Service S>
   std::shared_ptr<Client<S>> create_client(std::string_view name) {
     auto client = std::make_shared<Client<S>>(*this, resolve_topic(name));
-    detail::add_waitable(*this, client);
+    add_waitable(client);
     return client;
   }
 
@@ -118,10 +116,30 @@ class Node {
   /// Parameter declaration errors and reported configuration errors.
   std::vector<std::string> configuration_errors() const;
 
+  // Executor interface.
+  struct Entities {
+    std::vector<std::shared_ptr<detail::Waitable>> waitables;
+    std::vector<std::shared_ptr<Timer>> timers;
+  };
+  /// The live entities (expired ones are pruned).
+  Entities entities();
+  /// Appends the timers that are due and the waitables that have work.
+  void collect_ready(std::vector<std::shared_ptr<detail::Waitable>>& waitables,
+                     std::vector<std::shared_ptr<Timer>>& timers);
+  std::uint64_t entities_version() const;
+  void attach_executor(Executor* executor, WakeSignal* signal);
+  void detach_executor(Executor* executor, WakeSignal* signal);
+  /// Wakes the executor of this node (something became ready).
+  void notify();
+  /// A message from another process is ready on `waitable`: run it now if the executor is
+  /// idle (see Executor::try_execute_inline), else wake the executor.
+  void deliver_from_transport(detail::Waitable& waitable);
+  /// Callbacks of one node never run concurrently.
+  std::mutex& callback_mutex() { return callback_mutex_; }
+  void add_waitable(const std::shared_ptr<detail::Waitable>& waitable);
+  void add_timer(const std::shared_ptr<Timer>& timer);
+
  private:
-  // Executors, entities and transports reach the executor side of the node (its entities, its
-  // callback lock, its executor) through detail::NodeAccess (vantage/detail/node_internals.hpp).
-  friend struct detail::NodeAccess;
   void start_parameter_services();
 
   std::shared_ptr<Context> context_;
@@ -132,8 +150,15 @@ class Node {
   std::shared_ptr<spdlog::logger> logger_;
   ParameterStore parameters_;
   Clock* clock_ = nullptr;
-  std::unique_ptr<detail::NodeCore> core_;
-  mutable std::mutex mutex_;  // configuration_errors_
+  mutable std::mutex mutex_;
+  std::vector<std::weak_ptr<detail::Waitable>> waitables_;
+  std::vector<std::weak_ptr<Timer>> timers_;
+  std::uint64_t version_ = 0;
+  std::atomic<WakeSignal*> signal_{nullptr};
+  // Transport threads hold it shared while they deliver inline; detaching waits for them.
+  std::shared_mutex executor_mutex_;
+  Executor* executor_ = nullptr;
+  std::mutex callback_mutex_;
   std::vector<std::string> configuration_errors_;
   std::vector<std::shared_ptr<void>> internal_entities_;  // parameter services
 };

@@ -13,10 +13,6 @@ namespace vantage {
 
 class Node;
 
-namespace detail {
-struct TimerAccess;
-}
-
 class Timer {
  public:
   Timer(Node& node, Clock& clock, Duration period, std::function<void()> callback);
@@ -29,9 +25,7 @@ class Timer {
   Clock& clock() const { return clock_; }
   Node& node() const { return node_; }
 
- private:
-  // Executors reach these through detail::TimerAccess (vantage/detail/node_internals.hpp).
-  friend struct detail::TimerAccess;
+  // Executor interface.
   Time next_deadline() const;
   bool is_ready() const;
   /// Runs the callback and schedules the next period (missed periods are skipped).
@@ -39,6 +33,7 @@ class Timer {
   /// Creation order, for deterministic tie-breaking between timers due at the same time.
   std::uint64_t sequence() const { return sequence_; }
 
+ private:
   Node& node_;
   Clock& clock_;
   Duration period_;

@@ -1,8 +1,7 @@
 #pragma once
 // Type-erased cores of publishers, subscriptions, services and clients. The typed wrappers in
 // publisher.hpp, subscription.hpp and service.hpp sit on these; the transports (in-process bus,
-// Fast DDS) live behind them in the runtime library. What executors and transports call (the
-// Waitable side, queueing, delivery) is private to the runtime.
+// Fast DDS) live behind them in the runtime library.
 
 #include <atomic>
 #include <cstdint>
@@ -11,7 +10,6 @@
 #include <string>
 
 #include <vantage/base/time.hpp>
-#include <vantage/message_info.hpp>
 #include <vantage/qos.hpp>
 #include <vantage/serialization/type_ops.hpp>
 
@@ -19,9 +17,14 @@ namespace vantage {
 
 class Node;
 
-namespace detail {
+/// What a subscription knows about a received message besides its content.
+struct MessageInfo {
+  Time source_timestamp;    ///< when the publisher wrote it (system time)
+  Time received_timestamp;  ///< when it reached this process (system time)
+  bool from_intra_process = false;
+};
 
-class InProcessBus;
+namespace detail {
 
 /// Something an executor can run: a subscription with queued messages, a service with
 /// requests, a client with responses.
@@ -32,10 +35,6 @@ class Waitable : public std::enable_shared_from_this<Waitable> {
   /// Runs at most one callback; false when there was nothing to do.
   virtual bool execute() = 0;
 };
-
-/// Hands a waitable to the node, whose executor runs it while it is alive (the node keeps a
-/// weak reference). Node::create_subscription, create_service and create_client use it.
-void add_waitable(Node& node, const std::shared_ptr<Waitable>& waitable);
 
 class PublisherBase {
  public:
@@ -71,6 +70,14 @@ class SubscriptionBase : public Waitable {
   SubscriptionBase(const SubscriptionBase&) = delete;
   SubscriptionBase& operator=(const SubscriptionBase&) = delete;
 
+  bool has_work() const override;
+  bool execute() override;
+
+  /// Queues a message (transports call this from their threads); KEEP_LAST drops the oldest.
+  void enqueue(std::shared_ptr<const void> message, const MessageInfo& info);
+  /// Counts a received sample that failed to deserialize (malformed; discarded).
+  void count_rejected();
+
   const std::string& topic() const;
   const QoS& qos() const;
   const TypeOps& type() const;
@@ -83,15 +90,6 @@ class SubscriptionBase : public Waitable {
   std::size_t publisher_count() const;
 
  private:
-  friend class InProcessBus;
-
-  bool has_work() const override;
-  bool execute() override;
-  /// Queues a message (transports call this from their threads); KEEP_LAST drops the oldest.
-  void enqueue(std::shared_ptr<const void> message, const MessageInfo& info);
-  /// Counts a received sample that failed to deserialize (malformed; discarded).
-  void count_rejected();
-
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };
@@ -107,17 +105,16 @@ class ServiceBase : public Waitable {
   ServiceBase(const ServiceBase&) = delete;
   ServiceBase& operator=(const ServiceBase&) = delete;
 
-  const std::string& name() const;
-
- private:
-  friend class ClientBase;
-
   bool has_work() const override;
   bool execute() override;
+  const std::string& name() const;
+
   /// An in-process client's request; `reply` runs with the response.
   void enqueue_local(std::shared_ptr<const void> request,
                      std::function<void(std::shared_ptr<const void>)> reply);
 
+ private:
+  friend struct ServiceDds;
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };
@@ -132,6 +129,9 @@ class ClientBase : public Waitable {
   ClientBase(const ClientBase&) = delete;
   ClientBase& operator=(const ClientBase&) = delete;
 
+  bool has_work() const override;
+  bool execute() override;
+
   /// Sends a request; the callback runs on the node's executor with the response. Returns
   /// false when the request could not be sent.
   bool send(std::shared_ptr<const void> request, ResponseCallback callback);
@@ -141,12 +141,11 @@ class ClientBase : public Waitable {
   void cancel_pending();
   const std::string& name() const;
 
- private:
-  bool has_work() const override;
-  bool execute() override;
   /// Transports deliver responses here.
   void deliver(std::uint64_t request_id, std::shared_ptr<const void> response);
 
+ private:
+  friend struct ClientDds;
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };
