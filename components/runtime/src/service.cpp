@@ -37,13 +37,15 @@ struct DdsPair {
 
   bool create(Node& node, const std::string& read_topic, const TypeOps& read_type,
               const std::string& write_topic, const TypeOps& write_type,
-              dds::DataReaderListener* listener, dds::DataWriterListener* writer_listener = nullptr) {
+              dds::DataReaderListener* listener,
+              dds::DataWriterListener* writer_listener = nullptr) {
     dds = node.context().dds();
     if (dds == nullptr) return false;
     std::string error;
     dds::Topic* rt = dds->topic(read_topic, std::string(read_type.dds_type), &read_type, &error);
     dds::Topic* wt =
-        rt ? dds->topic(write_topic, std::string(write_type.dds_type), &write_type, &error) : nullptr;
+        rt ? dds->topic(write_topic, std::string(write_type.dds_type), &write_type, &error)
+           : nullptr;
     if (rt == nullptr || wt == nullptr) {
       node.logger().error("service endpoints stay in this process: {}", error);
       return false;
@@ -58,10 +60,10 @@ struct DdsPair {
       node.logger().error("could not create DDS endpoints for {} / {}", read_topic, write_topic);
       return false;
     }
-    reader_endpoint = {read_topic, std::string(read_type.dds_type), false, true, qos,
-                       guid_bytes(reader->guid())};
-    writer_endpoint = {write_topic, std::string(write_type.dds_type), true, true, qos,
-                       guid_bytes(writer->guid())};
+    reader_endpoint = {read_topic, std::string(read_type.dds_type), false, true,
+                       qos,        guid_bytes(reader->guid())};
+    writer_endpoint = {write_topic, std::string(write_type.dds_type), true, true,
+                       qos,         guid_bytes(writer->guid())};
     dds->add_local_endpoint(reader_endpoint);
     dds->add_local_endpoint(writer_endpoint);
     return true;
@@ -96,11 +98,13 @@ struct DdsPair {
 }  // namespace
 
 // The readers a reply writer is matched with. A client's request can arrive before its reply
-// reader is matched with the service's writer (discovery of the two endpoints is independent);
-// a reply written then would be lost, so the service waits for the match, as rmw_fastrtps does.
+// reader is matched with the service's writer (discovery of the two endpoints is independent,
+// and slow on a loaded machine); a reply written then would be lost, so the service holds it
+// until the match (or a deadline) and `on_match` tells it to look again.
 class MatchedReaders : public dds::DataWriterListener {
  public:
-  void on_publication_matched(dds::DataWriter*, const dds::PublicationMatchedStatus& info) override {
+  void on_publication_matched(dds::DataWriter*,
+                              const dds::PublicationMatchedStatus& info) override {
     rtps::GUID_t guid;
     rtps::iHandle2GUID(guid, info.last_subscription_handle);
     {
@@ -111,18 +115,19 @@ class MatchedReaders : public dds::DataWriterListener {
         readers_.erase(guid);
       }
     }
-    changed_.notify_all();
+    if (info.current_count_change > 0 && on_match) on_match();
   }
 
-  /// True when `reader` is matched, waiting at most `timeout` for it.
-  bool wait_for(const rtps::GUID_t& reader, std::chrono::milliseconds timeout) {
-    std::unique_lock lock(mutex_);
-    return changed_.wait_for(lock, timeout, [&] { return readers_.contains(reader); });
+  bool contains(const rtps::GUID_t& reader) const {
+    std::lock_guard lock(mutex_);
+    return readers_.contains(reader);
   }
+
+  /// Called on Fast DDS's thread when a reader is matched; set before the writer exists.
+  std::function<void()> on_match;
 
  private:
-  std::mutex mutex_;
-  std::condition_variable changed_;
+  mutable std::mutex mutex_;
   std::set<rtps::GUID_t> readers_;
 };
 
@@ -136,7 +141,15 @@ struct ServiceBase::Impl : public dds::DataReaderListener {
     bool names_reply_reader = false;
   };
 
-  static constexpr std::chrono::milliseconds kReplyMatchTimeout{100};
+  /// A reply waits this long for its client's reply reader to be matched; then it is sent
+  /// anyway (and most likely lost: the client gave up or its discovery failed).
+  static constexpr std::chrono::seconds kReplyMatchTimeout{5};
+
+  struct HeldReply {
+    std::shared_ptr<void> response;
+    rtps::SampleIdentity identity;
+    std::chrono::steady_clock::time_point deadline;
+  };
 
   ServiceBase& self;
   Node& node;
@@ -149,11 +162,21 @@ struct ServiceBase::Impl : public dds::DataReaderListener {
   std::mutex mutex;
   std::deque<Request> queue;
   std::atomic<std::size_t> queued{0};
+  std::vector<HeldReply> held;  // guarded by `mutex`
+  std::atomic<bool> match_seen{false};
   bool registered = false;
 
   Impl(ServiceBase& s, Node& n, std::string nm, const TypeOps& req, const TypeOps& resp, Handler h)
-      : self(s), node(n), name(std::move(nm)), request_type(req), response_type(resp),
+      : self(s),
+        node(n),
+        name(std::move(nm)),
+        request_type(req),
+        response_type(resp),
         handler(std::move(h)) {}
+
+  void write_reply(const void* response, const rtps::SampleIdentity& identity);
+  /// Sends the held replies whose reader is matched now, or whose deadline passed.
+  bool send_held_replies();
 
   void push(Request r) {
     {
@@ -196,6 +219,10 @@ ServiceBase::ServiceBase(Node& node, std::string name, const TypeOps& request_ty
                                 "' already exists in this process");
   }
   impl_->registered = true;
+  impl_->reply_readers.on_match = [impl = impl_.get()] {
+    impl->match_seen.store(true);
+    impl->node.notify();
+  };
   impl_->pair.create(node, dds_request_topic(impl_->name), request_type,
                      dds_reply_topic(impl_->name), response_type, impl_.get(),
                      &impl_->reply_readers);
@@ -206,13 +233,48 @@ ServiceBase::~ServiceBase() {
   impl_->pair.destroy();
 }
 
-bool ServiceBase::has_work() const { return impl_->queued.load() > 0; }
+bool ServiceBase::has_work() const {
+  return impl_->queued.load() > 0 || impl_->match_seen.load();
+}
+
+void ServiceBase::Impl::write_reply(const void* response, const rtps::SampleIdentity& identity) {
+  DdsSample sample{const_cast<void*>(response), nullptr};
+  rtps::WriteParams params;
+  params.related_sample_identity(identity);
+  if (!pair.writer->write(&sample, params)) {
+    node.logger().error("could not send the reply of service '{}'", name);
+  }
+}
+
+bool ServiceBase::Impl::send_held_replies() {
+  if (!match_seen.exchange(false)) return false;
+  std::vector<HeldReply> ready;
+  {
+    std::lock_guard lock(mutex);
+    const auto now = std::chrono::steady_clock::now();
+    std::erase_if(held, [&](HeldReply& h) {
+      const bool matched = reply_readers.contains(h.identity.writer_guid());
+      if (!matched && now < h.deadline) return false;
+      if (!matched) {
+        node.logger().warn(
+            "service '{}': the client's reply reader was not matched within {} s; "
+            "replying anyway",
+            name, kReplyMatchTimeout.count());
+      }
+      ready.push_back(std::move(h));
+      return true;
+    });
+  }
+  for (const auto& h : ready) write_reply(h.response.get(), h.identity);
+  return true;
+}
 
 bool ServiceBase::execute() {
+  const bool sent_held = impl_->send_held_replies();
   Impl::Request req;
   {
     std::lock_guard lock(impl_->mutex);
-    if (impl_->queue.empty()) return false;
+    if (impl_->queue.empty()) return sent_held;
     req = std::move(impl_->queue.front());
     impl_->queue.pop_front();
     impl_->queued.store(impl_->queue.size());
@@ -222,22 +284,22 @@ bool ServiceBase::execute() {
   if (req.local_reply) {
     req.local_reply(std::move(response));
   } else if (impl_->pair.writer != nullptr) {
-    if (req.names_reply_reader &&
-        !impl_->reply_readers.wait_for(req.identity.writer_guid(), Impl::kReplyMatchTimeout)) {
-      impl_->node.logger().warn("service '{}': the client's reply reader is not matched yet; "
-                                "replying anyway", impl_->name);
+    if (req.names_reply_reader && !impl_->reply_readers.contains(req.identity.writer_guid())) {
+      std::lock_guard lock(impl_->mutex);
+      impl_->held.push_back({std::move(response), req.identity,
+                             std::chrono::steady_clock::now() + Impl::kReplyMatchTimeout});
+      // The match may have come between the check and now; look again on the next turn.
+      impl_->match_seen.store(true);
+      return true;
     }
-    DdsSample sample{response.get(), nullptr};
-    rtps::WriteParams params;
-    params.related_sample_identity(req.identity);
-    if (!impl_->pair.writer->write(&sample, params)) {
-      impl_->node.logger().error("could not send the reply of service '{}'", impl_->name);
-    }
+    impl_->write_reply(response.get(), req.identity);
   }
   return true;
 }
 
-const std::string& ServiceBase::name() const { return impl_->name; }
+const std::string& ServiceBase::name() const {
+  return impl_->name;
+}
 
 void ServiceBase::enqueue_local(std::shared_ptr<const void> request,
                                 std::function<void(std::shared_ptr<const void>)> reply) {
@@ -266,7 +328,11 @@ struct ClientBase::Impl : public dds::DataReaderListener {
   std::shared_ptr<std::atomic<ClientBase*>> alive = std::make_shared<std::atomic<ClientBase*>>();
 
   Impl(ClientBase& c, Node& n, std::string nm, const TypeOps& req, const TypeOps& resp)
-      : self(c), node(n), context(n.context_ptr()), name(std::move(nm)), request_type(req),
+      : self(c),
+        node(n),
+        context(n.context_ptr()),
+        name(std::move(nm)),
+        request_type(req),
         response_type(resp) {}
 
   void on_data_available(dds::DataReader* r) override {
@@ -342,7 +408,9 @@ void ClientBase::deliver(std::uint64_t request_id, std::shared_ptr<const void> r
   c.node.notify();
 }
 
-bool ClientBase::has_work() const { return impl_->ready_count.load() > 0; }
+bool ClientBase::has_work() const {
+  return impl_->ready_count.load() > 0;
+}
 
 bool ClientBase::execute() {
   std::pair<ResponseCallback, std::shared_ptr<const void>> item;
@@ -366,6 +434,8 @@ void ClientBase::cancel_pending() {
   impl_->pending.clear();
 }
 
-const std::string& ClientBase::name() const { return impl_->name; }
+const std::string& ClientBase::name() const {
+  return impl_->name;
+}
 
 }  // namespace vantage::detail
