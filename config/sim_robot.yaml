@@ -1,7 +1,8 @@
 # The exploration mission on the simulated robot, in one process: the simulator stands in for
-# the robot (UTM-30LX, Xtion Pro Live, differential drive), SLAM localises it, the angle grid
-# maps what the laser and the panoramas see, the exploration manager chooses where to capture
-# the next panorama and the navigator drives there, the detector and the fusion find objects.
+# the robot (UTM-30LX, Xtion Pro Live, differential drive), SLAM localises it with the laser and
+# maps for navigation, the angle grid maps what the camera saw in the panoramas, the
+# exploration manager chooses where to capture the next panorama on the angle grid and the
+# navigator drives there on SLAM's map, the detector and the fusion find objects.
 #
 #   build/bin/vantage explore                       (sets world, planner, bins ... and the
 #                                                    run folder; see vantage explore --help)
@@ -15,6 +16,9 @@ container:
   real_time_factor: 0.0
 parameters:
   use_sim_time: true
+  # The RGB-D camera, once for all: what the simulator renders, what the angle grid takes from a
+  # panorama and what the planners expect a panorama to see (an ASUS Xtion Pro Live).
+  camera: {hfov: 1.0122909661567112, depth_min: 0.8, depth_max: 3.5}
 components:
   - class: vantage::hw::SimWorld
     name: sim_world

@@ -8,17 +8,21 @@
 #include <fmt/format.h>
 
 #include <vantage/container.hpp>
-#include <vantage/perception/convert/detection.hpp>
 #include <vantage/convert/geometry.hpp>
 #include <vantage/convert/occupancy_grid.hpp>
 #include <vantage/logging.hpp>
 #include <vantage/parameter_file.hpp>
+#include <vantage/perception/convert/detection.hpp>
+#include <vantage/sim/world.hpp>
+#include <vantage/sim/world_catalog.hpp>
 
 #include "cli.hpp"
 #include "mission_report.hpp"
 #include <nav_msgs/msg/occupancy_grid.hpp>
 #include <nav_msgs/msg/odometry.hpp>
+#include <unistd.h>
 #include <vantage_msgs/msg/collision.hpp>
+#include <vantage_msgs/msg/exploration_decision.hpp>
 #include <vantage_msgs/msg/exploration_status.hpp>
 #include <vantage_msgs/msg/fused_objects.hpp>
 #include <vantage_msgs/msg/panorama.hpp>
@@ -122,6 +126,54 @@ std::int64_t integer_option(const Args& args, const std::string& name, std::int6
 }
 
 // Records what the mission does, from the same topics a user would watch.
+// Progress on the terminal: one line rewritten in place every simulated second, or (not a
+// terminal: a log file, a pipe) a plain line at every decision of the planner.
+class ProgressLine {
+ public:
+  ProgressLine() : terminal_(isatty(STDOUT_FILENO) == 1) {}
+  ~ProgressLine() { finish(); }
+
+  void decision(const std::string& text) {
+    decision_ = text;
+    if (!terminal_) print_plain();
+  }
+  void update(double sim_s, std::size_t panoramas, double area_m2, std::size_t objects) {
+    sim_s_ = sim_s;
+    panoramas_ = panoramas;
+    area_m2_ = area_m2;
+    objects_ = objects;
+    if (terminal_) print_in_place();
+  }
+  void finish() {
+    if (terminal_ && drawn_) std::fputs("\n", stdout);
+    drawn_ = false;
+    std::fflush(stdout);
+  }
+
+ private:
+  std::string figures() const {
+    return fmt::format("{:6.0f} s  {:2} panoramas  {:5.0f} m2  {:2} objects", sim_s_, panoramas_,
+                       area_m2_, objects_);
+  }
+  void print_in_place() {
+    std::string line = figures() + "  " + decision_;
+    if (line.size() > 118) line.resize(118);
+    std::printf("\r%-118s", line.c_str());
+    std::fflush(stdout);
+    drawn_ = true;
+  }
+  void print_plain() {
+    std::printf("%s  %s\n", figures().c_str(), decision_.c_str());
+    std::fflush(stdout);
+  }
+
+  bool terminal_;
+  bool drawn_ = false;
+  double sim_s_ = 0.0, area_m2_ = 0.0;
+  std::size_t panoramas_ = 0, objects_ = 0;
+  std::string decision_;
+};
+
 class MissionRecorder {
  public:
   MissionRecorder(const std::shared_ptr<Context>& context, MissionRecord& record,
@@ -153,6 +205,11 @@ class MissionRecorder {
           record_.stop_detail = m.detail();
           executor.cancel();
         });
+    decisions_ = node_->create_subscription<vantage_msgs::msg::ExplorationDecision>(
+        "exploration/decisions", QoS{}.reliable().keep_last(10),
+        [this](const vantage_msgs::msg::ExplorationDecision& m) {
+          progress_.decision(fmt::format("decision {}: {}: {}", m.step(), m.outcome(), m.reason()));
+        });
     collisions_ = node_->create_subscription<vantage_msgs::msg::Collision>(
         "sim/collisions", QoS::default_qos(),
         [this](const vantage_msgs::msg::Collision&) { ++record_.collisions; });
@@ -175,6 +232,8 @@ class MissionRecorder {
         });
     // The tool's own limit, should the mission not finish by itself.
     limit_ = node_->create_timer(from_seconds(1.0), [this, &executor, stop_after_s] {
+      progress_.update(node_->now().seconds(), record_.captures.size(),
+                       explored_area_m2(record_.map), record_.fused.size());
       if (finished_ || node_->now().seconds() < stop_after_s) return;
       finished_ = true;
       record_.stop_reason = "tool_time_limit";
@@ -188,15 +247,20 @@ class MissionRecorder {
 
   ~MissionRecorder() { executor_->remove_node(*node_); }
 
+  /// Ends the progress line (before the closing lines are printed).
+  void finish_progress() { progress_.finish(); }
+
   bool finished() const { return finished_; }
 
  private:
   MissionRecord& record_;
+  ProgressLine progress_;
   std::unique_ptr<Node> node_;
   Executor* executor_ = nullptr;
   bool finished_ = false;
   std::shared_ptr<Subscription<nav_msgs::msg::Odometry>> odom_;
   std::shared_ptr<Subscription<vantage_msgs::msg::ExplorationStatus>> status_;
+  std::shared_ptr<Subscription<vantage_msgs::msg::ExplorationDecision>> decisions_;
   std::shared_ptr<Subscription<vantage_msgs::msg::Collision>> collisions_;
   std::shared_ptr<Subscription<vantage_msgs::msg::Panorama>> panoramas_;
   std::shared_ptr<Subscription<nav_msgs::msg::OccupancyGrid>> map_;
@@ -274,6 +338,11 @@ int explore_command(const std::vector<std::string>& argv) {
   composition->global_parameters.push_back(
       {"output_directory", ParameterValue(output_directory), given("--out")});
 
+  // The world's map, to draw what was not seen in map.png (SimWorld reports a bad world itself).
+  if (auto folder = sim::find_world(s.world, config_dir() / "worlds")) {
+    if (auto world = sim::World::load(*folder, s.trial)) record.world_map = world->map();
+  }
+
   ContextOptions context_options;
   context_options.enable_dds = args.flag("--dds");
   context_options.participant_name = "vantage_explore";
@@ -301,6 +370,7 @@ int explore_command(const std::vector<std::string>& argv) {
   record.wall_time_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
   record.sim_time_s = executor.now().seconds();
+  recorder.finish_progress();
   if (!recorder.finished()) {
     record.stop_reason = "interrupted";
     record.stop_detail = "stopped by a signal before the mission finished";

@@ -53,38 +53,142 @@ void draw_box(cv::Mat& image, const grid::GridGeometry& g, const perception::Box
   cv::polylines(image, corners, true, colour, thickness, cv::LINE_AA);
 }
 
+// Colours (B, G, R).
+const cv::Scalar kUnseenWall(232, 200, 160);  // the world's walls, light blue
+const cv::Scalar kUnseenFree(236, 236, 236);  // the world's free space, light grey
+const cv::Scalar kUnknown(214, 214, 214);     // outside the world's map
+const cv::Scalar kPath(60, 60, 230);
+const cv::Scalar kCapture(200, 80, 20);
+const cv::Scalar kFound(40, 170, 40);
+const cv::Scalar kMissed(40, 40, 220);
+const cv::Scalar kFusedMatched(0, 140, 255);
+const cv::Scalar kFusedFalse(200, 0, 200);
+
+// The canvas: the angle grid's cells, grown to cover the world's map.
+grid::GridGeometry canvas_geometry(const MissionRecord& r) {
+  grid::GridGeometry g = r.map.geometry;
+  const grid::GridGeometry& w = r.world_map.geometry;
+  if (g.cell_count() == 0) return w;
+  if (w.cell_count() == 0) return g;
+  const double res = g.resolution;
+  const double x0 = std::min(g.origin.x(), w.origin.x());
+  const double y0 = std::min(g.origin.y(), w.origin.y());
+  const double x1 = std::max(g.origin.x() + g.width * res, w.origin.x() + w.width * w.resolution);
+  const double y1 = std::max(g.origin.y() + g.height * res, w.origin.y() + w.height * w.resolution);
+  // Keep the angle grid's lattice: whole cells left of and below its origin.
+  const int left = static_cast<int>(std::ceil((g.origin.x() - x0) / res - 1e-9));
+  const int below = static_cast<int>(std::ceil((g.origin.y() - y0) / res - 1e-9));
+  g.origin -= Eigen::Vector2d(left * res, below * res);
+  g.width = static_cast<int>(std::ceil((x1 - g.origin.x()) / res - 1e-9));
+  g.height = static_cast<int>(std::ceil((y1 - g.origin.y()) / res - 1e-9));
+  return g;
+}
+
+void draw_legend(cv::Mat& image) {
+  struct Entry {
+    const char* text;
+    cv::Scalar colour;
+    int kind;  // 0 line, 1 circle, 2 box, 3 filled square
+  };
+  const Entry entries[] = {
+      {"path", kPath, 0},
+      {"panorama (number: order)", kCapture, 1},
+      {"object found", kFound, 2},
+      {"object missed", kMissed, 2},
+      {"fused object", kFusedMatched, 2},
+      {"false object", kFusedFalse, 2},
+      {"seen by the camera: free / wall", cv::Scalar(255, 255, 255), 3},
+      {"world not seen: free / wall", kUnseenWall, 3},
+  };
+  const int line = 16, width = 250;
+  const int height = line * static_cast<int>(std::size(entries)) + 8;
+  if (image.cols < width + 8 || image.rows < height + 8) return;
+  const cv::Rect box(4, 4, width, height);
+  image(box).setTo(cv::Scalar(255, 255, 255));
+  cv::rectangle(image, box, cv::Scalar(120, 120, 120), 1);
+  int y = 4 + line;
+  for (const Entry& e : entries) {
+    const cv::Point a(12, y - 5);
+    switch (e.kind) {
+      case 0:
+        cv::line(image, a, a + cv::Point(18, 0), e.colour, 2, cv::LINE_AA);
+        break;
+      case 1:
+        cv::circle(image, a + cv::Point(9, 0), 5, e.colour, 2, cv::LINE_AA);
+        break;
+      case 2:
+        cv::rectangle(image, a + cv::Point(2, -5), a + cv::Point(16, 5), e.colour, 2);
+        break;
+      default:
+        cv::rectangle(image, a + cv::Point(0, -5), a + cv::Point(8, 5),
+                      e.kind == 3 && e.colour == kUnseenWall ? kUnseenFree : e.colour, cv::FILLED);
+        cv::rectangle(image, a + cv::Point(10, -5), a + cv::Point(18, 5),
+                      e.colour == kUnseenWall ? kUnseenWall : cv::Scalar(30, 30, 30), cv::FILLED);
+        cv::rectangle(image, a + cv::Point(0, -5), a + cv::Point(18, 5), cv::Scalar(150, 150, 150),
+                      1);
+        break;
+    }
+    cv::putText(image, e.text, cv::Point(38, y - 1), cv::FONT_HERSHEY_SIMPLEX, 0.4,
+                cv::Scalar(40, 40, 40), 1, cv::LINE_AA);
+    y += line;
+  }
+}
+
 cv::Mat render_map(const MissionRecord& r, const perception::EvaluationResult& eval) {
-  const grid::GridGeometry& g = r.map.geometry;
-  cv::Mat image(g.height * kScale, g.width * kScale, CV_8UC3);
+  const grid::GridGeometry g = canvas_geometry(r);
+  cv::Mat image(g.height * kScale, g.width * kScale, CV_8UC3, kUnknown);
+  const grid::GridGeometry& wg = r.world_map.geometry;
+  const grid::GridGeometry& mg = r.map.geometry;
   for (int row = 0; row < g.height; ++row) {
     for (int col = 0; col < g.width; ++col) {
-      const std::int8_t v = r.map.at({col, row});
-      const std::uint8_t grey = v < 0 ? 205 : static_cast<std::uint8_t>(254 - (254 * v) / 100);
+      const Eigen::Vector2d centre = g.center({col, row});
+      cv::Scalar colour = kUnknown;
+      if (wg.cell_count() > 0) {
+        const std::int8_t w = r.world_map.value_or(wg.cell_at(centre), grid::kUnknown);
+        if (w >= 65) {
+          colour = kUnseenWall;
+        } else if (w >= 0) {
+          colour = kUnseenFree;
+        }
+      }
+      if (mg.cell_count() > 0) {
+        const std::int8_t v = r.map.value_or(mg.cell_at(centre), grid::kUnknown);
+        if (v >= 0) {
+          const double grey = 254 - (254 * v) / 100;
+          colour = cv::Scalar(grey, grey, grey);
+        }
+      }
       const cv::Rect cell(col * kScale, (g.height - 1 - row) * kScale, kScale, kScale);
-      image(cell).setTo(cv::Scalar(grey, grey, grey));
+      image(cell).setTo(colour);
     }
   }
   std::vector<bool> found(r.truth.size(), false);
-  for (const auto& m : eval.matches) found[m.truth] = true;
-  for (std::size_t i = 0; i < r.truth.size(); ++i) {
-    draw_box(image, g, r.truth[i].box, found[i] ? cv::Scalar(40, 170, 40) : cv::Scalar(40, 40, 220),
-             2);
+  std::vector<bool> matched(r.fused.size(), false);
+  for (const auto& m : eval.matches) {
+    found[m.truth] = true;
+    matched[m.fused] = true;
   }
-  for (const auto& f : r.fused) {
-    draw_box(image, g, f.box, cv::Scalar(0, 140, 255), 1);
+  for (std::size_t i = 0; i < r.truth.size(); ++i) {
+    draw_box(image, g, r.truth[i].box, found[i] ? kFound : kMissed, 2);
+  }
+  for (std::size_t i = 0; i < r.fused.size(); ++i) {
+    const auto& f = r.fused[i];
+    const cv::Scalar colour = matched[i] ? kFusedMatched : kFusedFalse;
+    draw_box(image, g, f.box, colour, 1);
     const cv::Point2f p = to_pixel(g, f.box.center.x(), f.box.center.y());
-    cv::putText(image, f.class_name, p + cv::Point2f(6, -6), cv::FONT_HERSHEY_SIMPLEX, 0.4,
-                cv::Scalar(0, 100, 200), 1, cv::LINE_AA);
+    cv::putText(image, f.class_name, p + cv::Point2f(6, -6), cv::FONT_HERSHEY_SIMPLEX, 0.4, colour,
+                1, cv::LINE_AA);
   }
   std::vector<cv::Point> path;
   for (const auto& p : r.path) path.push_back(to_pixel(g, p.x, p.y));
-  if (path.size() > 1) cv::polylines(image, path, false, cv::Scalar(60, 60, 230), 1, cv::LINE_AA);
+  if (path.size() > 1) cv::polylines(image, path, false, kPath, 1, cv::LINE_AA);
   for (std::size_t i = 0; i < r.captures.size(); ++i) {
     const cv::Point2f p = to_pixel(g, r.captures[i].pose.x, r.captures[i].pose.y);
-    cv::circle(image, p, 6, cv::Scalar(200, 80, 20), 2, cv::LINE_AA);
+    cv::circle(image, p, 6, kCapture, 2, cv::LINE_AA);
     cv::putText(image, std::to_string(i + 1), p + cv::Point2f(7, 4), cv::FONT_HERSHEY_SIMPLEX, 0.4,
-                cv::Scalar(200, 80, 20), 1, cv::LINE_AA);
+                kCapture, 1, cv::LINE_AA);
   }
+  draw_legend(image);
   return image;
 }
 

@@ -2,9 +2,10 @@
 // What an exploration mission did, and the files `vantage explore` writes from it:
 //   summary.json          the figures of the run (see write_mission_report)
 //   angle_grid.pgm/.yaml  the flattened angle grid in map_server format
-//   map.png               the flattened angle grid with the robot's path, the capture points,
-//                         the ground-truth objects (green: found, red: missed) and the fused
-//                         objects (orange boxes, with class)
+//   map.png               the flattened angle grid (what the camera saw) over the world's map
+//                         in light colours, with the robot's path, the capture points, the
+//                         ground-truth objects (green: found, red: missed) and the fused
+//                         objects (orange: matched, magenta: false), and a legend
 //   objects.json          the fused objects (perception::objects_to_json)
 //   path.txt              the ground-truth path, a pose "x y yaw" per line
 // Positions in metres, frame `map` (the simulated world's frame); times in seconds.
@@ -48,6 +49,8 @@ struct MissionRecord {
   double sim_time_s = 0.0;
   double wall_time_s = 0.0;
   grid::OccupancyGrid map;  ///< the last flattened angle grid (empty when none arrived)
+  /// The world's own map (ground truth, drawn lightly under what was seen); may be empty.
+  grid::OccupancyGrid world_map;
   std::vector<perception::FusedObject> fused;
   std::vector<perception::GroundTruthObject> truth;
 };
@@ -60,8 +63,8 @@ double explored_area_m2(const grid::OccupancyGrid& map);
 
 enum class ReportError { kWrite };
 
-/// Writes summary.json, angle_grid.pgm/.yaml, map.png, path.txt and objects.json into `folder` (created if
-/// missing). summary.json: world, trial, planner, bins, seed, detector, panoramas,
+/// Writes summary.json, angle_grid.pgm/.yaml, map.png, path.txt and objects.json into `folder`
+/// (created if missing). summary.json: world, trial, planner, bins, seed, detector, panoramas,
 /// path_length_m, explored_area_m2, sim_time_s, wall_time_s, stop_reason, stop_detail,
 /// collisions, captures [{id, x, y, yaw, time_s}], objects_in_world, objects_detected (fused
 /// objects matching a ground-truth object: the same class, and 3D IoU >= 0.25 or the fused

@@ -4,5 +4,6 @@ vantage_library(base
   SOURCES
     src/yaml_reader.cpp
     src/time.cpp
+    src/depth_camera.cpp
   PUBLIC_LIBS Eigen3::Eigen fmt::fmt yaml-cpp
 )

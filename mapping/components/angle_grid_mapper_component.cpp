@@ -1,6 +1,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include <vantage/base/depth_camera.hpp>
 #include <vantage/base/options.hpp>
 #include <vantage/component.hpp>
 #include <vantage/convert/geometry.hpp>
@@ -24,8 +25,8 @@ bool is_power_of_ten(std::uint64_t n) {
 }
 
 // The mapper's parameters: the grid's options under their own names (the ranges bounded to
-// 1 km, 30 m by default), the planar scan of panoramas as panorama_<option>, and the node's
-// frames, inputs and publication periods.
+// 1 km, 30 m by default), the planar scan of panoramas as panorama_<option> (its depth range is
+// the camera's, camera.depth_min/max), and the node's frames, inputs and publication periods.
 struct MapperOptions {
   AngleGridOptions grid{.max_range = 30.0, .max_clearing_range = 30.0};
   std::string map_frame = "map";
@@ -33,9 +34,10 @@ struct MapperOptions {
   double footprint_radius = 0.2;
   std::int64_t scan_decimation = 1;
   double transform_timeout_s = 0.5;
-  bool use_scan = true;
+  bool use_scan = false;
   bool use_panorama = true;
   PanoramaScanOptions panorama_scan;
+  DepthCameraSpec camera;
   double update_period_s = 0.5;
   double full_period_s = 5.0;
   double flat_period_s = 1.0;
@@ -43,11 +45,6 @@ struct MapperOptions {
   Result<void, AngleGridError> validate() const {
     using E = AngleGridError;
     const PanoramaScanOptions& p = panorama_scan;
-    if (!(p.range_min < p.range_max)) {
-      return fail(E::kInvalidOptions,
-                  "panorama_range_min ({}) must be less than panorama_range_max ({})", p.range_min,
-                  p.range_max);
-    }
     if (!(p.elevation_min <= p.elevation_max)) {
       return fail(E::kInvalidOptions,
                   "panorama_elevation_min ({}) must not exceed panorama_elevation_max ({})",
@@ -85,8 +82,11 @@ struct MapperOptions {
                "Insert every n-th scan of `scan`")
           .add("transform_timeout_s", &O::transform_timeout_s, {0.0, 30.0}, "s",
                "Time a scan waits for its map_frame transform before it is dropped")
-          .add("use_scan", &O::use_scan, "Insert laser scans from `scan`")
-          .add("use_panorama", &O::use_panorama, "Insert the horizon of panoramas from `panorama`");
+          .add("use_scan", &O::use_scan,
+               "Also insert laser scans from `scan` (the grid then records laser viewpoints, "
+               "not only what the camera saw)")
+          .add("use_panorama", &O::use_panorama, "Insert the horizon of panoramas from `panorama`")
+          .nest("camera", &O::camera, DepthCameraSpec::schema());
       // The planar scan's options, named panorama_<option> here.
       const options::Schema<PanoramaScanOptions>& scan = PanoramaScanOptions::schema();
       const options::Field* f = scan.find("elevation_min");
@@ -102,14 +102,11 @@ struct MapperOptions {
           "panorama_columns_per_beam",
           [](auto& o) -> auto& { return o.panorama_scan.columns_per_beam; }, *f->integer_range,
           f->unit, f->description);
-      f = scan.find("range_min");
+      f = scan.find("no_return_min_width");
       s.add_real<double>(
-          "panorama_range_min", [](auto& o) -> auto& { return o.panorama_scan.range_min; },
-          *f->real_range, f->unit, f->description);
-      f = scan.find("range_max");
-      s.add_real<double>(
-          "panorama_range_max", [](auto& o) -> auto& { return o.panorama_scan.range_max; },
-          *f->real_range, f->unit, f->description);
+          "panorama_no_return_min_width",
+          [](auto& o) -> auto& { return o.panorama_scan.no_return_min_width; }, *f->real_range,
+          f->unit, f->description);
       s.add("update_period_s", &O::update_period_s, {0.01, 60.0}, "s",
             "Time between incremental updates on angle_grid (when the grid changed)")
           .add("full_period_s", &O::full_period_s, {0.1, 3600.0}, "s",
@@ -135,6 +132,9 @@ AngleGridMapper::AngleGridMapper(const NodeOptions& options) : Node("angle_grid_
   scan_decimation_ = o.scan_decimation;
   transform_timeout_ = from_seconds(o.transform_timeout_s);
   panorama_scan_ = o.panorama_scan;
+  panorama_scan_.range_min = o.camera.depth_min;
+  panorama_scan_.range_max = o.camera.depth_max;
+  camera_ = o.camera;
   auto grid = AngleGrid::create(o.grid);
   if (!grid) {
     report_configuration_error(grid.error().message);
@@ -243,14 +243,22 @@ void AngleGridMapper::on_panorama(const vantage_msgs::msg::Panorama& msg) {
     }
     pose = Pose2::from_isometry3(*t * panorama->pose);
   }
-  const ScanInsertStats stats = grid_->insert_scan(*scan, pose);
+  // A panorama's depth is the fusion of its frames; each direction was in several of them, and
+  // inserting each frame's horizon (as the seed does) would give that direction that much
+  // evidence. The stitched scan is inserted as often.
+  const int views =
+      static_cast<int>(std::lround(camera_.views_per_direction(panorama->frame_count)));
+  ScanInsertStats stats;
+  for (int i = 0; i < views; ++i) stats = grid_->insert_scan(*scan, pose);
   if (footprint_radius_ > 0.0) grid_->force_free(pose.translation(), footprint_radius_);
   ++panoramas_inserted_;
   latest_stamp_ = std::max(latest_stamp_, panorama->end_stamp);
   if (grid_->changed_tile_count() > 0) flat_dirty_ = true;
-  logger().info("inserted panorama {} at ({:.2f}, {:.2f}): {} beams, {} free cells, {} occupied",
-                msg.capture_id(), pose.x, pose.y, stats.beams_used, stats.free_cells,
-                stats.occupied_cells);
+  logger().info(
+      "inserted panorama {} at ({:.2f}, {:.2f}) {} times ({} frames): {} beams, {} free cells, {} "
+      "occupied",
+      msg.capture_id(), pose.x, pose.y, views, panorama->frame_count, stats.beams_used,
+      stats.free_cells, stats.occupied_cells);
 }
 
 void AngleGridMapper::publish_update() {

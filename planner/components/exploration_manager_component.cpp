@@ -29,9 +29,11 @@
 // published, latched, on status_topic (vantage_msgs/ExplorationStatus) at every change and once
 // a second, the stop reason in the last one.
 // Parameters: the manager's own (below), those every planner shares (goal_separation,
-// blacklist_radius, robot_radius) and the chosen planner's own under "<planner>." (e.g.
-// csqmi.beams), declared from the planner's schema. The planner's and the shared ones can be
-// set at run time: the selector is rebuilt with them before the next decision.
+// blacklist_radius, robot_radius, and the camera the planners predict panoramas of:
+// camera.hfov, camera.depth_min, camera.depth_max, given once for the whole composition) and the
+// chosen planner's own under "<planner>." (e.g. csqmi.beams), declared from the planner's schema.
+// The planner's and the shared ones can be set at run time: the selector is rebuilt with them
+// before the next decision.
 
 #include <algorithm>
 #include <atomic>
@@ -45,14 +47,15 @@
 
 #include <fmt/format.h>
 
+#include <vantage/base/depth_camera.hpp>
 #include <vantage/base/options.hpp>
 #include <vantage/component.hpp>
-#include <vantage/mapping/convert/angle_grid.hpp>
 #include <vantage/convert/geometry.hpp>
 #include <vantage/convert/occupancy_grid.hpp>
 #include <vantage/mapping/angle_grid_follower.hpp>
-#include <vantage/planner/exploration_manager.hpp>
+#include <vantage/mapping/convert/angle_grid.hpp>
 #include <vantage/option_binding.hpp>
+#include <vantage/planner/exploration_manager.hpp>
 #include <vantage/planner/planners.hpp>
 #include <vantage/plugin_index.hpp>
 #include <vantage/tf/transform_buffer.hpp>
@@ -181,18 +184,20 @@ struct ManagerOptions {
 struct SharedPlannerOptions {
   ExclusionOptions exclusion;
   double robot_radius = 0.2;
+  DepthCameraSpec camera;
 
   static const options::Schema<SharedPlannerOptions>& schema() {
     static const options::Schema<SharedPlannerOptions> s = [] {
       options::Schema<SharedPlannerOptions> o;
       o.nest("", &SharedPlannerOptions::exclusion, ExclusionOptions::schema())
           .add("robot_radius", &SharedPlannerOptions::robot_radius, {0.0, 5.0}, "m",
-               "Clearance of goals from non-free cells");
+               "Clearance of goals from non-free cells")
+          .nest("camera", &SharedPlannerOptions::camera, DepthCameraSpec::schema());
       return o;
     }();
     return s;
   }
-  PlannerCommon common() const { return {exclusion, robot_radius}; }
+  PlannerCommon common() const { return {exclusion, robot_radius, camera}; }
 };
 
 /// The planners of the process and those the .planners indexes of the search path offer.
@@ -314,7 +319,6 @@ class ExplorationManagerNode : public Node {
   std::shared_ptr<Timer> timer_;
 };
 
-
 ExplorationManagerNode::ExplorationManagerNode(const NodeOptions& options)
     : Node("exploration_manager", options) {
   if (!bind_options()) return;
@@ -352,7 +356,8 @@ ExplorationManagerNode::ExplorationManagerNode(const NodeOptions& options)
       });
   if (!options_.label_uncertainty_topic.empty()) {
     label_sub_ = create_subscription<nav_msgs::msg::OccupancyGrid>(
-        options_.label_uncertainty_topic, QoS::latched(), [this](const nav_msgs::msg::OccupancyGrid& m) {
+        options_.label_uncertainty_topic, QoS::latched(),
+        [this](const nav_msgs::msg::OccupancyGrid& m) {
           auto labels = convert::from_message(m);
           if (!labels) {
             logger().warn("label uncertainty ignored: {}", labels.error().message);
@@ -418,8 +423,8 @@ bool ExplorationManagerNode::bind_options() {
   ExplorationOptions mission = options_.mission;
   mission.budget.time = budget_or_inf(options_.budget_time);
   mission.budget.distance = budget_or_inf(options_.budget_distance);
-  mission.budget.panoramas = options_.budget_panoramas > 0 ? options_.budget_panoramas
-                                                           : std::numeric_limits<int>::max();
+  mission.budget.panoramas =
+      options_.budget_panoramas > 0 ? options_.budget_panoramas : std::numeric_limits<int>::max();
   auto selector = make_selector();
   if (!selector) {
     report_configuration_error(selector.error().message);
@@ -456,7 +461,8 @@ void ExplorationManagerNode::tick() {
   }
   const std::optional<Pose2> pose = robot_pose();
   if (wait_ == Wait::kStart) {
-    if ((options_.autostart || start_requested_) && to_seconds(t - *first_tick_) >= options_.start_delay && pose) {
+    if ((options_.autostart || start_requested_) &&
+        to_seconds(t - *first_tick_) >= options_.start_delay && pose) {
       if (capture_client_->service_is_ready()) {
         waiting_for_.clear();
         handle(manager_->start(t, *pose));
@@ -647,7 +653,9 @@ void ExplorationManagerNode::send_goal(const ManagerAction& action) {
         }
         goal_id_ = r->goal_id();
         wait_ = Wait::kNavigationDone;
-        deadline_ = options_.navigation_timeout > 0.0 ? now() + from_seconds(options_.navigation_timeout) : Time();
+        deadline_ = options_.navigation_timeout > 0.0
+                        ? now() + from_seconds(options_.navigation_timeout)
+                        : Time();
         // A status that overtook the reply.
         for (const auto& s : early_statuses_) {
           if (s.goal_id() == goal_id_) on_navigation_status(s);

@@ -3,7 +3,7 @@
 // Goals: service ~/navigate_to (vantage_msgs/srv/NavigateTo, answers accepted/refused with a
 // goal id) and topic goal_pose (geometry_msgs/PoseStamped, as RViz sends it); ~/cancel
 // (vantage_msgs/srv/CancelNavigation). Inputs: the map (nav_msgs/OccupancyGrid on map_topic,
-// latched; default angle_grid/flat), the latest scan (scan) and the robot pose from TF (map <-
+// latched; default map: SLAM's), the latest scan (scan) and the robot pose from TF (map <-
 // odom <- base_link). Outputs: cmd_vel (geometry_msgs/Twist) at control_rate while a goal is
 // under way and until the robot has braked to a stop afterwards, never while idle (so that
 // another node, the panorama capture, may own cmd_vel then); plan (nav_msgs/Path) whenever a
@@ -52,7 +52,7 @@ namespace {
 
 /// The node's own parameters: topics, frames, rates. Read-only.
 struct Options {
-  std::string map_topic = "angle_grid/flat";
+  std::string map_topic = "map";
   std::string scan_topic = "scan";
   std::string cmd_vel_topic = "cmd_vel";
   std::string plan_topic = "plan";
@@ -66,8 +66,8 @@ struct Options {
     static const options::Schema<Options> schema = [] {
       options::Schema<Options> s;
       s.add("map_topic", &Options::map_topic,
-            "Occupancy grid to plan on (nav_msgs/OccupancyGrid, latched), e.g. angle_grid/flat "
-            "or map")
+            "Occupancy grid to plan on (nav_msgs/OccupancyGrid, latched): SLAM's laser map, or "
+            "angle_grid/flat")
           .add("scan_topic", &Options::scan_topic, "Laser scan for obstacles")
           .add("cmd_vel_topic", &Options::cmd_vel_topic, "Velocity commands out")
           .add("plan_topic", &Options::plan_topic, "Planned path out (nav_msgs/Path)")
@@ -99,8 +99,7 @@ struct NavigationOptions {
       // One radius for the costmap and the controller, described as the costmap describes it.
       const options::Field& radius = *CostmapOptions::schema().find("robot_radius");
       options::Schema<N> s;
-      s.add("robot_radius", &N::robot_radius, *radius.real_range, radius.unit,
-            radius.description)
+      s.add("robot_radius", &N::robot_radius, *radius.real_range, radius.unit, radius.description)
           .add("costmap.unknown_is_obstacle", &N::unknown_is_obstacle,
                "Never plan through unknown cells")
           .nest("", &N::navigation, NavigatorOptions::schema())
@@ -197,11 +196,11 @@ class NavigatorNode : public Node {
 
 NavigatorNode::NavigatorNode(const NodeOptions& options) : Node("navigator", options) {
   const auto own = vantage::bind(*this, "", Options::schema());
-  navigation_options_ = vantage::bind(*this, "", NavigationOptions::schema(), {},
-                                      [this](const NavigationOptions& n) {
-                                        const std::lock_guard lock(changed_mutex_);
-                                        changed_ = n.navigator();
-                                      });
+  navigation_options_ =
+      vantage::bind(*this, "", NavigationOptions::schema(), {}, [this](const NavigationOptions& n) {
+        const std::lock_guard lock(changed_mutex_);
+        changed_ = n.navigator();
+      });
   if (!own || !navigation_options_) return;
   const Options o = own->get();
   auto navigator = Navigator::create(navigation_options_->get().navigator());

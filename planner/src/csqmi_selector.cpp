@@ -18,6 +18,8 @@ const options::Schema<CsqmiSelectorOptions>& CsqmiSelectorOptions::schema() {
         .add("travel_weight", &CsqmiSelectorOptions::travel_weight, {0.0, 100.0}, "1/m",
              "score = information * exp(-travel_weight * travel)")
         .nest("", &CsqmiSelectorOptions::csqmi, CsqmiOptions::schema())
+        .without("min_range")  // the camera's depth range, shared by every planner
+        .without("max_range")
         .nest("", &CsqmiSelectorOptions::skeleton, SkeletonOptions::schema())
         .without("clearance")  // the robot's radius, shared by every planner (PlannerCommon)
         .nest("", &CsqmiSelectorOptions::partition, PartitionOptions::schema())
@@ -28,7 +30,8 @@ const options::Schema<CsqmiSelectorOptions>& CsqmiSelectorOptions::schema() {
 }
 
 PlannerResult<void> CsqmiSelectorOptions::validate() const {
-  if (auto e = schema().check_fields(*this)) return fail(PlannerError::kInvalidOptions, "csqmi.{}", *e);
+  if (auto e = schema().check_fields(*this))
+    return fail(PlannerError::kInvalidOptions, "csqmi.{}", *e);
   if (auto ok = csqmi.validate(); !ok) return ok;
   if (auto ok = skeleton.validate(); !ok) return ok;
   if (auto ok = partition.validate(); !ok) return ok;

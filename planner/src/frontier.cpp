@@ -29,7 +29,8 @@ const options::Schema<FrontierOptions>& FrontierOptions::schema() {
 }
 
 PlannerResult<void> FrontierOptions::validate() const {
-  if (auto e = schema().check_fields(*this)) return fail(PlannerError::kInvalidOptions, "frontier.{}", *e);
+  if (auto e = schema().check_fields(*this))
+    return fail(PlannerError::kInvalidOptions, "frontier.{}", *e);
   if (free_threshold >= occupied_threshold) {
     return fail(PlannerError::kInvalidOptions,
                 "frontier: need 0 <= free_threshold < occupied_threshold <= 100, got {} and {}",
@@ -203,7 +204,6 @@ PlannerResult<GoalDecision> FrontierGoalSelector::select(const PlanningRequest& 
     d.reason = "the robot is not in or near traversable free space";
     return d;
   }
-  const Eigen::Vector2d origin = request.captures.empty() ? robot : request.captures.back();
   std::vector<grid::CellIndex> targets;
   for (const Frontier& f : search.frontiers) targets.push_back(f.goal);
   std::vector<std::uint8_t> passable(g.cell_count(), 0);
@@ -224,7 +224,7 @@ PlannerResult<GoalDecision> FrontierGoalSelector::select(const PlanningRequest& 
     cand.yaw = to.squaredNorm() > 0.0 ? std::atan2(to.y(), to.x()) : request.robot.yaw;
     cand.gain = f.length;
     cand.travel = travel[g.linear(f.goal)];
-    cand.score = -(f.centroid - origin).norm();
+    cand.score = std::isfinite(cand.travel) ? -cand.travel : -std::numeric_limits<double>::max();
     cand.group = static_cast<int>(i);
     cand.status = exclusion_status(request, cand.position, options_.exclusion);
     if (cand.status == CandidateStatus::kEligible && !std::isfinite(cand.travel)) {

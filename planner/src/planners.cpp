@@ -16,7 +16,8 @@ PlannerResult<void> NbvLinesOptions::validate() const {
 const options::Schema<NbvLinesOptions>& NbvLinesOptions::schema() {
   static const options::Schema<NbvLinesOptions> s = [] {
     options::Schema<AssumedLinesOptions> lines = AssumedLinesOptions::schema();
-    lines.without("free_threshold").without("occupied_threshold");
+    // Thresholds from the sampler, the sensor range from the camera (PlannerCommon).
+    lines.without("free_threshold").without("occupied_threshold").without("sensor_range");
     options::Schema<NbvLinesOptions> o;
     o.nest("", &NbvLinesOptions::sampling, SampledViewOptions::schema())
         .without("clearance")  // the robot's radius, shared by every planner (PlannerCommon)
@@ -100,13 +101,14 @@ void add_builtin_goal_selectors(GoalSelectorFactory& factory) {
          const PlannerCommon& common) -> PlannerResult<std::unique_ptr<GoalSelector>> {
         o.exclusion = common.exclusion;
         o.skeleton.clearance = common.clearance;
+        o.csqmi.min_range = common.camera.depth_min;
+        o.csqmi.max_range = common.camera.depth_max;
         auto s = CsqmiGoalSelector::create(o);
         if (!s) return std::unexpected(s.error());
         return std::unique_ptr<GoalSelector>(std::move(*s));
       }));
   factory.add(GoalSelectorPlugin::of<FrontierOptions>(
-      "frontier", "The nearest frontier between free and unknown space",
-      FrontierOptions::schema(),
+      "frontier", "The nearest frontier between free and unknown space", FrontierOptions::schema(),
       [](FrontierOptions o,
          const PlannerCommon& common) -> PlannerResult<std::unique_ptr<GoalSelector>> {
         o.exclusion = common.exclusion;
@@ -119,6 +121,7 @@ void add_builtin_goal_selectors(GoalSelectorFactory& factory) {
       NbvLinesOptions::schema(), [](NbvLinesOptions o, const PlannerCommon& common) {
         o.sampling.exclusion = common.exclusion;
         o.sampling.clearance = common.clearance;
+        o.lines.sensor_range = common.camera.depth_max;
         o.lines.free_threshold = o.sampling.free_threshold;
         o.lines.occupied_threshold = o.sampling.occupied_threshold;
         return make_nbv_lines(o);

@@ -67,6 +67,21 @@ Eigen::Vector3d direction(const CylindricalProjection& p, double column, double 
   return {std::cos(a), std::sin(a), p.height(row)};
 }
 
+// The room face seen by pixel (c, r) and by the pixels `margin` away around it, or -1 when
+// they see more than one face.
+int single_face(const CylindricalProjection& p, int c, int r, double margin) {
+  int face = -1;
+  for (double dc : {-margin, 0.0, margin}) {
+    for (double dr : {-margin, 0.0, margin}) {
+      int f = -1;
+      kRoom.exit(kCentre, direction(p, c + dc, r + dr), &f);
+      if (face == -1) face = f;
+      if (f != face) return -1;
+    }
+  }
+  return face;
+}
+
 // Range of the analytic cylinder distance over a pixel's footprint (5 x 5 samples).
 std::pair<double, double> analytic_rho(const CylindricalProjection& p, int c, int r) {
   double lo = 1e9, hi = 0.0;
@@ -162,23 +177,48 @@ TEST(PanoramaTest, ColoursComeFromTheFaceSeen) {
     for (int c = 0; c < p.columns; c += 3) {
       if (pano.depth.at<std::uint16_t>(r, c) == 0) continue;
       // Only pixels whose whole footprint (with a margin for parallax) sees one face.
-      int face = -1;
-      bool one_face = true;
-      for (double dc : {-1.5, 0.0, 1.5}) {
-        for (double dr : {-1.5, 0.0, 1.5}) {
-          int f = -1;
-          kRoom.exit(kCentre, direction(p, c + dc, r + dr), &f);
-          if (face == -1) face = f;
-          one_face &= f == face;
-        }
-      }
-      if (!one_face) continue;
+      const int face = single_face(p, c, r, 1.5);
+      if (face < 0) continue;
       ++checked;
       wrong += pano.rgb.at<cv::Vec3b>(r, c) != kRoom.colours[static_cast<std::size_t>(face)];
     }
   }
   EXPECT_GT(checked, 10000);
   EXPECT_EQ(wrong, 0);
+}
+
+// A camera that measures no depth beyond 1.5 m (the room's far walls): the panorama still shows
+// their colour, as a person standing there would see them; only their depth is missing.
+TEST(PanoramaTest, PixelsWithoutDepthKeepTheColourTheCameraSaw) {
+  auto builder = PanoramaBuilder::create(test_camera(), centre_pose(), test_options());
+  ASSERT_TRUE(builder.has_value());
+  for (RgbdFrame f : room_frames()) {
+    f.depth = f.depth.clone();
+    f.depth.setTo(0, f.depth > 1500);
+    ASSERT_TRUE(builder->add_frame(f).value());
+  }
+  const Panorama pano = *builder->finish();
+  const CylindricalProjection& p = pano.projection;
+  int without_depth = 0, black = 0, checked = 0, wrong = 0;
+  for (int r = 0; r < p.rows; ++r) {
+    if (std::abs(std::atan(p.height(r))) > 19 * kDeg) continue;
+    for (int c = 0; c < p.columns; ++c) {
+      if (pano.depth.at<std::uint16_t>(r, c) != 0) continue;
+      ++without_depth;
+      const cv::Vec3b colour = pano.rgb.at<cv::Vec3b>(r, c);
+      black += colour == cv::Vec3b(0, 0, 0);
+      // Colour is placed as if the surface were at max_depth: allow for the parallax of a
+      // camera 0.1 m off the axis.
+      const int face = single_face(p, c, r, 12.0);
+      if (face < 0) continue;
+      ++checked;
+      wrong += colour != kRoom.colours[static_cast<std::size_t>(face)];
+    }
+  }
+  EXPECT_GT(without_depth, p.columns * 20);
+  EXPECT_EQ(black, 0);
+  EXPECT_GT(checked, without_depth / 4);
+  EXPECT_LE(wrong, checked / 100);
 }
 
 TEST(PanoramaTest, PointsLieOnTheRoomSurfacesInTheMapFrame) {
@@ -341,6 +381,38 @@ TEST(PanoramaScanTest, HorizonScanReadsTheNearestWallDistance) {
   EXPECT_TRUE(std::isnan(to_planar_scan(blank, o)->ranges[0]));
   o.columns_per_beam = 7;
   EXPECT_FALSE(to_planar_scan(pano, o).has_value());
+}
+
+// A camera sees no depth beyond its range: a wide sector without readings between far walls
+// looked into open space and clears to range_max; a narrow one, or one next to a near wall
+// (too near to measure), stays unknown.
+TEST(PanoramaScanTest, WideRunsWithoutDepthBetweenFarReadingsAreOpenSpace) {
+  auto projection = CylindricalProjection::from_fov(720, -0.2, 0.2);
+  ASSERT_TRUE(projection);
+  Panorama p;
+  p.projection = *projection;
+  p.rgb = cv::Mat(projection->rows, projection->columns, CV_8UC3, cv::Scalar::all(90));
+  p.depth = cv::Mat(projection->rows, projection->columns, CV_16UC1, cv::Scalar::all(3000));
+  // Columns (scan beams run against them, 1 per column here): a wide gap between far readings,
+  // a gap of one column, and a wide gap next to a near reading.
+  p.depth.colRange(100, 140).setTo(0);
+  p.depth.colRange(300, 301).setTo(0);
+  p.depth.colRange(500, 540).setTo(0);
+  p.depth.colRange(540, 545).setTo(900);
+  PanoramaScanOptions o;
+  o.columns_per_beam = 1;
+  o.range_min = 0.8;
+  o.range_max = 3.5;
+  auto scan = to_planar_scan(p, o);
+  ASSERT_TRUE(scan.has_value()) << scan.error().message;
+  const auto beam = [&](int column) { return scan->ranges[719 - column]; };
+  for (int c = 100; c < 140; ++c) EXPECT_TRUE(std::isinf(beam(c))) << c;
+  EXPECT_TRUE(std::isnan(beam(300)));
+  for (int c = 500; c < 540; ++c) EXPECT_TRUE(std::isnan(beam(c))) << c;
+  EXPECT_NEAR(beam(50), 3.0, 1e-3);
+  // Off: every gap stays unknown.
+  o.no_return_min_width = 0.0;
+  EXPECT_TRUE(std::isnan(to_planar_scan(p, o)->ranges[719 - 120]));
 }
 
 TEST(PanoramaScanTest, InsertedIntoTheAngleGridTheWallsFaceTheCentre) {

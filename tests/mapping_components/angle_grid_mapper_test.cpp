@@ -107,7 +107,8 @@ TEST(AngleGridMapperTest, FollowersRebuildTheGridExactlyFromTheMessages) {
   testing::SimRobot robot(testing::sim_node_options(context), test_room(),
                           {.publish_camera = false});
   Driver driver(context);
-  auto mapper = make_mapper(context, {{"update_period_s", 0.2}, {"full_period_s", 1.0}});
+  auto mapper =
+      make_mapper(context, {{"use_scan", true}, {"update_period_s", 0.2}, {"full_period_s", 1.0}});
   ASSERT_TRUE(mapper);
   FollowerNode early(context, "early", true);
   SimulationExecutor executor({.clock_publish_period = Duration(0)}, context);
@@ -163,7 +164,7 @@ TEST(AngleGridMapperTest, FlatGridComesAtMostOncePerSecondAndShowsTheRoom) {
   testing::SimRobot robot(testing::sim_node_options(context), test_room(),
                           {.publish_camera = false});
   Driver driver(context);
-  auto mapper = make_mapper(context, {});
+  auto mapper = make_mapper(context, {{"use_scan", true}});
   ASSERT_TRUE(mapper);
   Node listener("listener", testing::sim_node_options(context));
   std::vector<Time> arrivals;
@@ -203,6 +204,23 @@ TEST(AngleGridMapperTest, FlatGridComesAtMostOncePerSecondAndShowsTheRoom) {
   EXPECT_EQ(value(-0.5, 2.0), -1) << "unknown beyond the wall";
 }
 
+/// A 720-column panorama at (1.05, 2.05) m, 0.45 m up, facing `yaw`, of a circular wall 2 m
+/// away all around, stitched from `frames` frames.
+Panorama ring_panorama(double yaw, int frames) {
+  const auto projection = CylindricalProjection::from_fov(720, -0.2, 0.2);
+  EXPECT_TRUE(projection.has_value());
+  Panorama p;
+  p.stamp = Time::from_seconds(1.0);
+  p.end_stamp = Time::from_seconds(26.0);
+  p.pose =
+      Eigen::Translation3d(1.05, 2.05, 0.45) * Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ());
+  p.projection = *projection;
+  p.rgb = cv::Mat(projection->rows, projection->columns, CV_8UC3, cv::Scalar::all(90));
+  p.depth = cv::Mat(projection->rows, projection->columns, CV_16UC1, cv::Scalar::all(2000));
+  p.frame_count = frames;
+  return p;
+}
+
 TEST(AngleGridMapperTest, PanoramaHorizonIsInsertedFromItsCentre) {
   auto context = testing::make_context();
   auto mapper = make_mapper(context, {{"use_scan", false}, {"footprint_radius", 0.0}});
@@ -216,18 +234,7 @@ TEST(AngleGridMapperTest, PanoramaHorizonIsInsertedFromItsCentre) {
 
   // A panorama at (1.05, 2.05) facing -x, seeing a circular wall 2 m away all around: with 720
   // columns and 4 columns per beam, beam i of its planar scan travels at 1 + 2 i degrees.
-  auto projection = CylindricalProjection::from_fov(720, -0.2, 0.2);
-  ASSERT_TRUE(projection);
-  Panorama p;
-  p.stamp = Time::from_seconds(1.0);
-  p.end_stamp = Time::from_seconds(26.0);
-  p.pose = Eigen::Translation3d(1.05, 2.05, 0.45) *
-           Eigen::AngleAxisd(std::numbers::pi, Eigen::Vector3d::UnitZ());
-  p.projection = *projection;
-  p.rgb = cv::Mat(projection->rows, projection->columns, CV_8UC3, cv::Scalar::all(90));
-  p.depth = cv::Mat(projection->rows, projection->columns, CV_16UC1, cv::Scalar::all(2000));
-  p.frame_count = 72;
-  auto msg = convert::to_message(p, 5);
+  auto msg = convert::to_message(ring_panorama(std::numbers::pi, 72), 5);
   ASSERT_TRUE(msg);
   publisher->publish(std::move(*msg));
   executor.run_until(Time::from_seconds(0.1));
@@ -251,6 +258,38 @@ TEST(AngleGridMapperTest, PanoramaHorizonIsInsertedFromItsCentre) {
   for (int b = 0; b < 4; ++b) EXPECT_LT(grid.log_odds(grid.cell_at({2.05, 2.05}), b), 0.0f);
 }
 
+// 72 frames of a 58 degree camera see every direction about 12 times: the panorama counts as
+// that many observations, as inserting each frame's horizon would; 6 frames count once.
+TEST(AngleGridMapperTest, PanoramaWeighsAsMuchAsTheFramesThatSawEachDirection) {
+  for (const int frames : {72, 6}) {
+    SCOPED_TRACE(frames);
+    auto context = testing::make_context();
+    auto mapper = make_mapper(context, {{"footprint_radius", 0.0}});
+    ASSERT_TRUE(mapper);
+    Node source("source", testing::sim_node_options(context));
+    auto publisher = source.create_publisher<vantage_msgs::msg::Panorama>(
+        "/panorama", QoS{}.reliable().keep_last(4));
+    SimulationExecutor executor({.clock_publish_period = Duration(0)}, context);
+    executor.add_node(*mapper);
+    executor.add_node(source);
+    auto msg = convert::to_message(ring_panorama(0.0, frames), 5);
+    ASSERT_TRUE(msg);
+    publisher->publish(std::move(*msg));
+    executor.run_until(Time::from_seconds(0.1));
+
+    const AngleGrid& grid = *mapper->grid();
+    const float free = grid.log_odds(grid.cell_at({2.05, 2.05}), 0);
+    const float wall = grid.log_odds(grid.cell_at({3.05, 2.06}), 0);
+    if (frames == 72) {
+      EXPECT_FLOAT_EQ(free, -2.0f) << "as free as the grid gets";
+      EXPECT_FLOAT_EQ(wall, 3.5f) << "as occupied as the grid gets";
+    } else {
+      EXPECT_FLOAT_EQ(free, -0.5f) << "one miss";
+      EXPECT_FLOAT_EQ(wall, 0.85f) << "one hit";
+    }
+  }
+}
+
 TEST(MappingComponentsTest, BadParametersAreRejectedByTheContainer) {
   auto context = testing::make_context();
   SimulationExecutor executor({.clock_publish_period = Duration(0)}, context);
@@ -265,7 +304,7 @@ TEST(MappingComponentsTest, BadParametersAreRejectedByTheContainer) {
       {"vantage::mapping::AngleGridMapper", "bins", std::int64_t{0}, "bins"},
       {"vantage::mapping::AngleGridMapper", "tile_size", std::int64_t{48}, "tile_size"},
       {"vantage::mapping::AngleGridMapper", "flat_period_s", 0.5, "flat_period_s"},
-      {"vantage::mapping::AngleGridMapper", "panorama_range_min", 6.0, "panorama_range_min"},
+      {"vantage::mapping::AngleGridMapper", "camera.depth_min", 6.0, "camera.depth_min"},
       {"vantage::mapping::AngleGridMapper", "no_such_option", 1.0, "no_such_option"},
       {"vantage::mapping::PanoramaCapture", "angular_speed", 10.0, "angular_speed"},
       {"vantage::mapping::PanoramaCapture", "max_depth", 0.3, "max_depth"},

@@ -326,14 +326,16 @@ TEST(LabelPlannerTest, PluginDefaultsAreTheSampledViewAndLabelDefaults) {
   // Each plugin declares the options it uses under their own names.
   const options::OptionSet lo = (*labels)->default_options();
   const options::OptionSet co = (*combined)->default_options();
-  for (const char* name : {"samples", "seed", "labels_min_gain", "view.max_range"}) {
+  for (const char* name : {"samples", "seed", "labels_min_gain", "view.angular_step"}) {
     EXPECT_NE(lo.find(name), nullptr) << name;
   }
   for (const char* name : {"samples", "label_weight", "combined_min_gain", "view.hfov"}) {
     EXPECT_NE(co.find(name), nullptr) << name;
   }
   // Clearance comes from PlannerCommon; a min_gain the plugin replaces is not offered.
-  for (const char* name : {"clearance", "min_gain", "label_weight"}) {
+  // The view's range is the camera's (PlannerCommon).
+  for (const char* name :
+       {"clearance", "min_gain", "label_weight", "view.min_range", "view.max_range"}) {
     EXPECT_EQ(lo.find(name), nullptr) << name;
   }
   for (const char* name : {"clearance", "min_gain", "labels_min_gain"}) {

@@ -156,31 +156,35 @@ TEST(FrontierTest, MatchesBruteForceOnThePartialMaps) {
   }
 }
 
-TEST(FrontierSelectorTest, ChoosesTheFrontierNearestTheLastCapture) {
-  // A corridor with unknown space at both ends.
-  auto map = blank_map(200, 40, grid::kOccupied);
-  fill_rect(map, 0, 5, 199, 34, grid::kFree);
-  fill_rect(map, 0, 5, 4, 34, grid::kUnknown);
-  fill_rect(map, 195, 5, 199, 34, grid::kUnknown);
+TEST(FrontierSelectorTest, ChoosesTheFrontierReachedByTheShortestPath) {
+  // Two corridors, one above the other, joined at their right ends. The robot stands at the
+  // left end of the lower one. Frontier A (the upper corridor's left end, unknown beyond) is 3 m
+  // away through the wall but about 19 m by the corridors; frontier B (an opening in the lower
+  // corridor's side) is 5.3 m away along it.
+  auto map = blank_map(200, 100, grid::kOccupied);
+  fill_rect(map, 5, 5, 194, 34, grid::kFree);
+  fill_rect(map, 160, 35, 194, 64, grid::kFree);
+  fill_rect(map, 5, 65, 194, 94, grid::kFree);
+  fill_rect(map, 5, 65, 9, 94, grid::kUnknown);    // A
+  fill_rect(map, 100, 0, 130, 4, grid::kUnknown);  // B
   auto selector = FrontierGoalSelector::create({});
   ASSERT_TRUE(selector.has_value());
   PlanningRequest r;
   r.map = &map;
-  r.robot = {5.0, 1.0, 0.0};
-  for (const double last : {2.0, 8.0}) {
-    const std::vector<Eigen::Vector2d> captures = {{5.0, 1.0}, {last, 1.0}};
-    r.captures = captures;
-    auto d = (*selector)->select(r);
-    ASSERT_TRUE(d.has_value());
-    ASSERT_EQ(d->outcome, SelectionOutcome::kGoal);
-    EXPECT_EQ(d->candidates.size(), 2u);
-    if (last < 5.0) {
-      EXPECT_LT(d->goal->position.x(), 1.0);
-    } else {
-      EXPECT_GT(d->goal->position.x(), 9.0);
-    }
-    EXPECT_NEAR(d->goal->gain, 1.5, 0.06);  // 30 cells
-  }
+  r.robot = {0.5, 1.0, 0.0};
+  const std::vector<Eigen::Vector2d> captures = {{0.5, 1.0}};
+  r.captures = captures;
+  auto d = (*selector)->select(r);
+  ASSERT_TRUE(d.has_value());
+  ASSERT_EQ(d->outcome, SelectionOutcome::kGoal);
+  ASSERT_EQ(d->candidates.size(), 2u);
+  EXPECT_GT(d->goal->position.x(), 4.5) << "B, the one along the corridor";
+  EXPECT_LT(d->goal->position.y(), 1.0);
+  EXPECT_LT(d->goal->travel, 7.0);
+  const Candidate& other = d->candidates[1];
+  EXPECT_LT(other.position.x(), 1.0) << "A";
+  EXPECT_GT(other.travel, 15.0);
+  EXPECT_NEAR(d->goal->gain, 1.55, 0.06);  // 31 cells
 }
 
 TEST(FrontierSelectorTest, CompleteMapHasNoCandidates) {

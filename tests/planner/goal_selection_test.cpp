@@ -239,8 +239,9 @@ TEST(GoalSelectorFactoryTest, MakesTheBuiltinsByNameAndTakesNewOnes) {
   EXPECT_TRUE(bad.set(*sigma, 0.0).has_value()) << "sigma = 0 is outside its range";
   CsqmiSelectorOptions zero_sigma;
   zero_sigma.csqmi.sigma = 0.0;
-  EXPECT_FALSE(
-      (*csqmi)->make(options::OptionSet::of(CsqmiSelectorOptions::schema(), zero_sigma)).has_value());
+  EXPECT_FALSE((*csqmi)
+                   ->make(options::OptionSet::of(CsqmiSelectorOptions::schema(), zero_sigma))
+                   .has_value());
 }
 
 TEST(GoalSelectorPluginTest, EachPlannerDeclaresItsOwnOptionsOnce) {
@@ -248,14 +249,16 @@ TEST(GoalSelectorPluginTest, EachPlannerDeclaresItsOwnOptionsOnce) {
   auto csqmi = factory.find("csqmi");
   ASSERT_TRUE(csqmi.has_value());
   const options::OptionSet o = (*csqmi)->default_options();
-  for (const char* name : {"beams", "min_range", "max_range", "sigma", "independence_threshold",
-                           "min_information", "travel_weight", "candidate_spacing",
-                           "free_threshold", "min_branch_length", "cut_radius"}) {
+  for (const char* name :
+       {"beams", "sigma", "independence_threshold", "min_information", "travel_weight",
+        "candidate_spacing", "free_threshold", "min_branch_length", "cut_radius"}) {
     EXPECT_NE(o.find(name), nullptr) << name;
   }
-  // Shared by every planner: set by the manager from its own parameters.
-  EXPECT_EQ(o.find("clearance"), nullptr);
-  EXPECT_EQ(o.find("goal_separation"), nullptr);
+  // Shared by every planner: set by the manager from its own parameters (the sensor range is
+  // the camera's depth range).
+  for (const char* name : {"clearance", "goal_separation", "min_range", "max_range"}) {
+    EXPECT_EQ(o.find(name), nullptr) << name;
+  }
   const options::Field* beams = o.find("beams");
   ASSERT_NE(beams, nullptr);
   ASSERT_TRUE(beams->integer_range.has_value());
@@ -270,10 +273,29 @@ TEST(GoalSelectorPluginTest, EachPlannerDeclaresItsOwnOptionsOnce) {
   auto lines = factory.find("nbv_lines");
   ASSERT_TRUE(lines.has_value());
   const options::OptionSet l = (*lines)->default_options();
-  for (const char* name : {"samples", "seed", "headings", "c1", "c2", "min_gain", "sensor_range",
-                           "min_gap", "min_line_length", "hough_votes"}) {
+  for (const char* name : {"samples", "seed", "headings", "c1", "c2", "min_gain", "min_gap",
+                           "min_line_length", "hough_votes"}) {
     EXPECT_NE(l.find(name), nullptr) << name;
   }
+  EXPECT_EQ(l.find("sensor_range"), nullptr);
+}
+
+TEST(GoalSelectorPluginTest, PlannersPredictTheCamerasDepthRange) {
+  const GoalSelectorFactory factory = builtin_goal_selectors();
+  PlannerCommon common;
+  common.camera.depth_min = 0.6;
+  common.camera.depth_max = 4.2;
+  auto csqmi = factory.make("csqmi", common);
+  ASSERT_TRUE(csqmi.has_value()) << csqmi.error().message;
+  const auto* c = dynamic_cast<const CsqmiGoalSelector*>(csqmi->get());
+  ASSERT_NE(c, nullptr);
+  EXPECT_EQ(c->options().csqmi.min_range, 0.6);
+  EXPECT_EQ(c->options().csqmi.max_range, 4.2);
+  // An impossible range is refused like any bad option.
+  common.camera.depth_min = 5.0;
+  auto bad = factory.make("csqmi", common);
+  ASSERT_FALSE(bad.has_value());
+  EXPECT_EQ(bad.error().code, PlannerError::kInvalidOptions);
 }
 
 TEST(GoalSelectorPluginTest, TheSharedClearanceReachesThePlanner) {

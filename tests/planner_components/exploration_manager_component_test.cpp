@@ -55,7 +55,9 @@ class MissionRig {
              std::vector<ParameterOverride> manager_parameters)
       : world_("world", world_map, start) {
     loaded_ = graph_.load("vantage::hw::SimWorld", sim_parameters(world_.path())) != nullptr;
-    loaded_ = loaded_ && graph_.load("vantage::mapping::AngleGridMapper", {}) != nullptr;
+    // One beam per panorama column (1 degree): the few columns of this cheap panorama.
+    loaded_ = loaded_ && graph_.load("vantage::mapping::AngleGridMapper",
+                                     {param("panorama_columns_per_beam", 1)}) != nullptr;
     loaded_ = loaded_ &&
               graph_.load("vantage::mapping::PanoramaCapture", {param("columns", 360)}) != nullptr;
     loaded_ = loaded_ && graph_.load("vantage::planner::NavigatorNode", {}) != nullptr;
@@ -67,6 +69,9 @@ class MissionRig {
     // Perfect localisation: odometry starts at zero at the start pose and does not drift.
     static_tf_ = std::make_unique<tf::StaticTransformBroadcaster>(probe);
     static_tf_->send("map", "odom", Time(), start.to_isometry3());
+    // Perfect mapping: the navigator drives on the world's own map where SLAM's would be.
+    map_pub_ = probe.create_publisher<nav_msgs::msg::OccupancyGrid>("map", QoS::latched());
+    map_pub_->publish(convert::to_message(world_map, Time(), "map"));
     status_ = testing::listen<ExplorationStatus>(graph_, probe, "exploration/status", true);
     decisions_ = testing::listen<ExplorationDecision>(graph_, probe, "exploration/decisions");
     captures_ = testing::listen<PanoramaStatus>(graph_, probe, "panorama/status", true);
@@ -102,6 +107,7 @@ class MissionRig {
   TempWorld world_;
   bool loaded_ = false;
   std::unique_ptr<tf::StaticTransformBroadcaster> static_tf_;
+  std::shared_ptr<Publisher<nav_msgs::msg::OccupancyGrid>> map_pub_;
   std::unique_ptr<Inbox<ExplorationStatus>> status_;
   std::unique_ptr<Inbox<ExplorationDecision>> decisions_;
   std::unique_ptr<Inbox<PanoramaStatus>> captures_;
@@ -421,6 +427,7 @@ class ManagerRig {
   ComponentGraph graph_;
   Node* manager_ = nullptr;
   std::unique_ptr<tf::StaticTransformBroadcaster> static_tf_;
+  std::shared_ptr<Publisher<nav_msgs::msg::OccupancyGrid>> map_pub_;
   std::unique_ptr<Inbox<ExplorationStatus>> status_;
   std::shared_ptr<Publisher<std_msgs::msg::Empty>> start_, stop_;
 };

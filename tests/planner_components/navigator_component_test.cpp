@@ -51,8 +51,7 @@ class NavigationRig {
     // Perfect localisation: odometry starts at zero at the start pose and does not drift.
     static_tf_ = std::make_unique<tf::StaticTransformBroadcaster>(probe);
     static_tf_->send("map", "odom", Time(), start.to_isometry3());
-    map_pub_ =
-        probe.create_publisher<nav_msgs::msg::OccupancyGrid>("angle_grid/flat", QoS::latched());
+    map_pub_ = probe.create_publisher<nav_msgs::msg::OccupancyGrid>("map", QoS::latched());
     status_ = testing::listen<NavigationStatus>(graph_, probe, "navigator/status", true);
     cmd_ = testing::listen<geometry_msgs::msg::Twist>(graph_, probe, "cmd_vel");
     plan_ = testing::listen<nav_msgs::msg::Path>(graph_, probe, "plan");
@@ -427,12 +426,10 @@ TEST(NavigatorNodeTest, GoalPoseTopicStartsAGoal) {
 
 TEST(NavigatorNodeTest, ParametersKeepTheirNamesTypesAndDefaults) {
   const std::map<std::string, ParameterValue> fixed = {
-      {"map_topic", "angle_grid/flat"}, {"scan_topic", "scan"},
-      {"cmd_vel_topic", "cmd_vel"},     {"plan_topic", "plan"},
-      {"goal_topic", "goal_pose"},      {"status_topic", "~/status"},
-      {"map_frame", "map"},             {"odom_frame", "odom"},
-      {"base_frame", "base_link"},      {"pose_timeout", 1.0},
-      {"control_rate", 20.0},           {"status_rate", 2.0},
+      {"map_topic", "map"},   {"scan_topic", "scan"},      {"cmd_vel_topic", "cmd_vel"},
+      {"plan_topic", "plan"}, {"goal_topic", "goal_pose"}, {"status_topic", "~/status"},
+      {"map_frame", "map"},   {"odom_frame", "odom"},      {"base_frame", "base_link"},
+      {"pose_timeout", 1.0},  {"control_rate", 20.0},      {"status_rate", 2.0},
   };
   const std::map<std::string, ParameterValue> settable = {
       {"robot_radius", 0.2},

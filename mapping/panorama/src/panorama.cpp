@@ -184,10 +184,16 @@ Result<PanoramaBuilder, PanoramaError> PanoramaBuilder::create(const PinholeCame
   b.row_rho_.resize(width);
   b.row_index_.resize(width);
   b.row_column_.resize(width);
+  b.far_depth_.assign(
+      width, static_cast<std::uint16_t>(std::min(std::floor(options.max_depth * 1000.0), 65535.0)));
+  b.far_rho_.resize(width);
+  b.far_index_.resize(width);
+  b.far_column_.resize(width);
   b.tiles_across_ = (b.projection_.columns + kTileColumns - 1) / kTileColumns;
   const int tiles_down = (b.projection_.rows + kTileRows - 1) / kTileRows;
   b.samples_.resize(static_cast<std::size_t>(b.tiles_across_) *
                     static_cast<std::size_t>(tiles_down) * kTileRows * kTileColumns);
+  b.colour_only_.resize(b.samples_.size());
   return b;
 }
 
@@ -242,9 +248,31 @@ Result<bool, PanoramaError> PanoramaBuilder::add_frame(const RgbdFrame& frame) {
     const auto* colour = frame.rgb.ptr<cv::Vec3b>(v);
     // The camera ray of pixel (u, v) is (ray_x[u], ray_y[v], 1): rotated, x * col0 + base.
     const Eigen::Vector3f base = ray_y_[static_cast<std::size_t>(v)] * rot.col(1) + rot.col(2);
-    map_row({ray_x, rot(0, 0), rot(1, 0), rot(2, 0), base.x(), base.y(), base.z(), trans.x(),
-             trans.y(), trans.z(), top, per_radian, d_min, d_max, rows},
-            depth, width, rho_out, row_out, column_out);
+    const RowGeometry geometry{ray_x,    rot(0, 0),  rot(1, 0), rot(2, 0), base.x(),
+                               base.y(), base.z(),   trans.x(), trans.y(), trans.z(),
+                               top,      per_radian, d_min,     d_max,     rows};
+    map_row(geometry, depth, width, rho_out, row_out, column_out);
+    bool without_depth = false;
+    for (int u = 0; u < width; ++u) {
+      without_depth = without_depth || depth[u] < d_min || depth[u] > d_max;
+    }
+    if (without_depth) {
+      RowGeometry far = geometry;
+      far.d_min = 0.0f;
+      far.d_max = 65535.0f;
+      map_row(far, far_depth_.data(), width, far_rho_.data(), far_index_.data(),
+              far_column_.data());
+      for (int u = 0; u < width; ++u) {
+        if ((depth[u] >= d_min && depth[u] <= d_max) || far_index_[u] < 0) continue;
+        int column = far_column_[u];
+        column = std::clamp(column >= columns ? column - columns : column, 0, columns - 1);
+        ColourSample& s = colour_only_[sample_index(far_index_[u], column)];
+        if (s.count >= 255) continue;
+        const cv::Vec3b& c = colour[u];
+        s = {static_cast<std::uint16_t>(s.count + 1), static_cast<std::uint16_t>(s.r + c[0]),
+             static_cast<std::uint16_t>(s.g + c[1]), static_cast<std::uint16_t>(s.b + c[2])};
+      }
+    }
     for (int u = 0; u < width; ++u) {
       if (row_out[u] < 0) continue;
       int column = column_out[u];
@@ -284,17 +312,27 @@ Result<Panorama, PanoramaError> PanoramaBuilder::finish() const {
   constexpr auto kMaxMillimetres = static_cast<float>(kMaxStoredMetres * 1000.0);
   // Tile by tile, the order of the samples in memory.
   const Sample* s = samples_.data();
+  const ColourSample* colour_only = colour_only_.data();
   for (int r0 = 0; r0 < rows; r0 += kTileRows) {
     for (int c0 = 0; c0 < columns; c0 += kTileColumns) {
       for (int r = r0; r < r0 + kTileRows; ++r) {
         if (r >= rows) {
           s += kTileColumns;
+          colour_only += kTileColumns;
           continue;
         }
         auto* depth = out.depth.ptr<std::uint16_t>(r);
         auto* colour = out.rgb.ptr<cv::Vec3b>(r);
-        for (int c = c0; c < c0 + kTileColumns; ++c, ++s) {
-          if (c >= columns || s->count == 0) continue;
+        for (int c = c0; c < c0 + kTileColumns; ++c, ++s, ++colour_only) {
+          if (c >= columns) continue;
+          if (s->count == 0) {
+            if (colour_only->count == 0) continue;
+            const float inverse = inverse_count_[colour_only->count];
+            colour[c] = cv::Vec3b(static_cast<std::uint8_t>(colour_only->r * inverse + 0.5f),
+                                  static_cast<std::uint8_t>(colour_only->g * inverse + 0.5f),
+                                  static_cast<std::uint8_t>(colour_only->b * inverse + 0.5f));
+            continue;
+          }
           const float inverse = inverse_count_[s->count];
           const float mm = std::min(s->sum * inverse * 1000.0f, kMaxMillimetres);
           depth[c] = static_cast<std::uint16_t>(mm + 0.5f);

@@ -1,3 +1,4 @@
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <vector>
@@ -18,11 +19,52 @@ const options::Schema<PanoramaScanOptions>& PanoramaScanOptions::schema() {
         .add("columns_per_beam", &O::columns_per_beam, {1, 4096}, "",
              "Panorama columns per beam (must divide the panorama's columns)")
         .add("range_min", &O::range_min, {0.0, 100.0}, "m", "Nearer depths are ignored")
-        .add("range_max", &O::range_max, {0.01, 100.0}, "m", "Farther depths clear up to it");
+        .add("range_max", &O::range_max, {0.01, 100.0}, "m", "Farther depths clear up to it")
+        .add("no_return_min_width", &O::no_return_min_width, {0.0, 6.3}, "rad",
+             "Runs of beams without depth at least this wide, next to far readings, clear to "
+             "range_max; 0 = never");
     return s;
   }();
   return s;
 }
+
+namespace {
+
+// Runs of NaN (no reading) beams, the scan read as a circle: a wide one whose readings on either
+// side are nearer range_max than range_min becomes +inf.
+void fill_open_space(PlanarScan& scan, const PanoramaScanOptions& options) {
+  if (!(options.no_return_min_width > 0.0)) return;
+  std::vector<float>& r = scan.ranges;
+  const int n = static_cast<int>(r.size());
+  int first_reading = -1;
+  for (int i = 0; i < n; ++i) {
+    if (!std::isnan(r[static_cast<std::size_t>(i)])) {
+      first_reading = i;
+      break;
+    }
+  }
+  if (first_reading < 0) return;  // nothing measured at all: nothing to judge by
+  const auto at = [&](int i) -> float& { return r[static_cast<std::size_t>(((i % n) + n) % n)]; };
+  const double middle = 0.5 * (options.range_min + options.range_max);
+  const auto far = [&](float v) { return std::isinf(v) || v > middle; };
+  const int min_beams = std::max(
+      1, static_cast<int>(std::ceil(options.no_return_min_width / scan.angle_increment - 1e-9)));
+  // Walk once around the circle from a beam with a reading.
+  for (int i = first_reading + 1; i < first_reading + n;) {
+    if (!std::isnan(at(i))) {
+      ++i;
+      continue;
+    }
+    int end = i;
+    while (end < first_reading + n && std::isnan(at(end))) ++end;
+    if (end - i >= min_beams && far(at(i - 1)) && far(at(end))) {
+      for (int j = i; j < end; ++j) at(j) = std::numeric_limits<float>::infinity();
+    }
+    i = end;
+  }
+}
+
+}  // namespace
 
 Result<PlanarScan, PanoramaError> to_planar_scan(const Panorama& panorama,
                                                  const PanoramaScanOptions& options) {
@@ -90,6 +132,7 @@ Result<PlanarScan, PanoramaError> to_planar_scan(const Panorama& panorama,
       range = std::numeric_limits<float>::infinity();
     }
   }
+  fill_open_space(scan, options);
   return scan;
 }
 

@@ -96,6 +96,8 @@ const options::Schema<LabelPlannerOptions>& LabelPlannerOptions::schema() {
   static const options::Schema<O> s = [] {
     options::Schema<O> o;
     o.nest("view", &O::view, ViewGainOptions::schema())
+        .without("view.min_range")  // the camera's depth range, shared by every planner
+        .without("view.max_range")
         .add("labels_min_gain", &O::labels_min_gain, {0.0, std::numeric_limits<double>::max()},
              "m^2", "nbv_labels stops when no view sees more label-uncertain area than this")
         .add("label_weight", &O::label_weight, {0.0, 1.0}, "",
@@ -229,6 +231,8 @@ void add_nbv_labels(planner::GoalSelectorFactory& factory) {
       NbvLabelsOptions::schema(), [](NbvLabelsOptions o, const planner::PlannerCommon& common) {
         o.sampling.exclusion = common.exclusion;
         o.sampling.clearance = common.clearance;
+        o.labels.view.min_range = common.camera.depth_min;
+        o.labels.view.max_range = common.camera.depth_max;
         return make_nbv_labels(o.sampling, o.labels);
       }));
 }
@@ -244,6 +248,9 @@ void add_nbv_combined(planner::GoalSelectorFactory& factory) {
         // The assumed lines read the map with the sampler's thresholds (as nbv_lines does).
         o.lines.lines.free_threshold = o.lines.sampling.free_threshold;
         o.lines.lines.occupied_threshold = o.lines.sampling.occupied_threshold;
+        o.lines.lines.sensor_range = common.camera.depth_max;
+        o.labels.view.min_range = common.camera.depth_min;
+        o.labels.view.max_range = common.camera.depth_max;
         return make_nbv_combined(o.lines, o.labels);
       }));
 }

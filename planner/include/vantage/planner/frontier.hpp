@@ -2,8 +2,9 @@
 // The seed paper's "near frontier" baseline: frontiers (free cells next to unknown space) found
 // by wavefront frontier detection (Keidar & Kaminka: a breadth-first search over the free space
 // reachable from the robot, and a second search along each frontier it meets), frontiers
-// shorter than a minimum dropped, and the goal is the centroid of the frontier nearest (in
-// Euclidean distance) to the last capture point.
+// shorter than a minimum dropped, and the goal is the frontier the robot reaches by the
+// shortest path. (The seed takes the centroid nearest in Euclidean distance to the last capture
+// point; behind a wall that sends the robot around the building and back.)
 //
 // Cell classes of the flattened grid: free when 0 <= value <= free_threshold, occupied when
 // value >= occupied_threshold, unknown otherwise (-1 and the undecided middle).
@@ -54,8 +55,8 @@ class FrontierGoalSelector final : public GoalSelector {
 
   std::string_view name() const override { return "frontier"; }
   /// Candidates are the frontiers (gain = length in metres); the score prefers the one whose
-  /// centroid is nearest the last capture point (the robot when nothing was captured yet):
-  /// score = -distance. No frontier left: outcome kNoCandidates (the map is complete).
+  /// goal cell the robot reaches by the shortest path: score = -travel. No frontier left:
+  /// outcome kNoCandidates (the map is complete).
   PlannerResult<GoalDecision> select(const PlanningRequest& request) override;
 
  private:

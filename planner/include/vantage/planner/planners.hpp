@@ -16,6 +16,7 @@
 #include <string_view>
 #include <vector>
 
+#include <vantage/base/depth_camera.hpp>
 #include <vantage/base/options.hpp>
 #include <vantage/planner/csqmi_selector.hpp>
 #include <vantage/planner/frontier.hpp>
@@ -28,6 +29,8 @@ namespace vantage::planner {
 struct PlannerCommon {
   ExclusionOptions exclusion;
   double clearance = 0.2;  ///< metres goals keep from non-free cells (the robot's radius)
+  /// The camera whose panoramas the planners predict: its depth range is their sensor range.
+  DepthCameraSpec camera;
 };
 
 struct NbvLinesOptions {
@@ -36,7 +39,8 @@ struct NbvLinesOptions {
 
   PlannerResult<void> validate() const;
   /// The sampler's options flat (its clearance and exclusion come from PlannerCommon), the
-  /// assumed lines' beside them; the lines read the map with the sampler's thresholds.
+  /// assumed lines' beside them (their sensor range is the camera's depth_max, from
+  /// PlannerCommon); the lines read the map with the sampler's thresholds.
   static const options::Schema<NbvLinesOptions>& schema();
 };
 
@@ -125,11 +129,11 @@ class GoalSelectorRegistry {
 }  // namespace vantage::planner
 
 /// Registers a library's planners when it is loaded: `fn` is a void(GoalSelectorFactory&).
-#define VANTAGE_REGISTER_GOAL_SELECTORS(fn)                                         \
-  namespace {                                                                       \
-  [[maybe_unused]] const bool vantage_goal_selectors_registered_ = [] {            \
-    ::vantage::planner::GoalSelectorRegistry::instance().extend(                    \
-        [](::vantage::planner::GoalSelectorFactory& f) { fn(f); });                 \
-    return true;                                                                    \
-  }();                                                                              \
+#define VANTAGE_REGISTER_GOAL_SELECTORS(fn)                             \
+  namespace {                                                           \
+  [[maybe_unused]] const bool vantage_goal_selectors_registered_ = [] { \
+    ::vantage::planner::GoalSelectorRegistry::instance().extend(        \
+        [](::vantage::planner::GoalSelectorFactory& f) { fn(f); });     \
+    return true;                                                        \
+  }();                                                                  \
   }

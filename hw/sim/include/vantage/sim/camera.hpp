@@ -24,6 +24,7 @@
 #include <opencv2/core.hpp>
 
 #include <vantage/base/camera_model.hpp>
+#include <vantage/base/depth_camera.hpp>
 #include <vantage/base/options_fwd.hpp>
 #include <vantage/base/pose2.hpp>
 #include <vantage/sim/error.hpp>
@@ -33,19 +34,19 @@
 namespace vantage::sim {
 
 struct CameraOptions {
-  double rate = 30.0;                             ///< Hz
-  int width = 640;                                ///< pixels
-  int height = 480;                               ///< pixels
-  double hfov = 58.0 * std::numbers::pi / 180.0;  ///< radians
-  double vfov = 45.0 * std::numbers::pi / 180.0;  ///< radians
-  double depth_min = 0.8;                         ///< metres
-  double depth_max = 3.5;                         ///< metres, at most 5
-  double depth_noise_coefficient = 1.5e-3;        ///< sigma = this * z^2 (1/m); 0 = none
-  double baseline = 0.075;                        ///< projector-camera baseline, metres
-  int disparity_subpixels = 8;                    ///< 0 = no disparity quantisation
-  double rgb_noise_stddev = 2.0;                  ///< intensity levels (0-255)
-  double ambient = 0.45;                          ///< share of light independent of incidence
-  double attenuation = 0.04;                      ///< brightness 1 / (1 + this * depth)
+  double rate = 30.0;                              ///< Hz
+  int width = 640;                                 ///< pixels
+  int height = 480;                                ///< pixels
+  double hfov = DepthCameraSpec{}.hfov;            ///< radians
+  double vfov = 45.0 * std::numbers::pi / 180.0;   ///< radians
+  double depth_min = DepthCameraSpec{}.depth_min;  ///< metres
+  double depth_max = DepthCameraSpec{}.depth_max;  ///< metres, at most 5
+  double depth_noise_coefficient = 1.5e-3;         ///< sigma = this * z^2 (1/m); 0 = none
+  double baseline = 0.075;                         ///< projector-camera baseline, metres
+  int disparity_subpixels = 8;                     ///< 0 = no disparity quantisation
+  double rgb_noise_stddev = 2.0;                   ///< intensity levels (0-255)
+  double ambient = 0.45;                           ///< share of light independent of incidence
+  double attenuation = 0.04;                       ///< brightness 1 / (1 + this * depth)
   SensorMount mount{0.10, 0.0, 0.45, 0.0};
   std::string frame_id = "camera_rgb_optical_frame";
 

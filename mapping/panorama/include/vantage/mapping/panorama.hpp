@@ -64,7 +64,8 @@ struct Panorama {
   std::string frame_id = "map";                            ///< the frame of `pose`
   Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();  ///< frame_id <- panorama frame
   CylindricalProjection projection;
-  cv::Mat rgb;          ///< CV_8UC3, R G B, rows x columns
+  /// CV_8UC3, R G B, rows x columns: every direction a frame saw, with or without depth
+  cv::Mat rgb;
   cv::Mat depth;        ///< CV_16UC1, cylinder distance in millimetres, 0 = no data
   int frame_count = 0;  ///< frames stitched into it
 
@@ -139,6 +140,13 @@ class PanoramaBuilder {
     std::uint16_t count = 0;            // samples averaged, at most 255
     std::uint16_t r = 0, g = 0, b = 0;  // sums of their colours
   };
+  // The colour of a pixel that no depth sample reached (the camera measured no depth there:
+  // too far, too near, a dark or shiny surface): frames' pixels without depth, mapped along
+  // their ray as if it met a surface at max_depth.
+  struct ColourSample {
+    std::uint16_t count = 0;  // at most 255
+    std::uint16_t r = 0, g = 0, b = 0;
+  };
   PanoramaBuilder() = default;
   // Samples are stored in tiles of kTileRows x kTileColumns pixels (8 KiB): a camera row sweeps
   // across several panorama rows, and tiles keep those accesses within a few pages.
@@ -161,7 +169,11 @@ class PanoramaBuilder {
   std::vector<float> ray_x_, ray_y_;
   std::vector<float> row_rho_;
   std::vector<int> row_index_, row_column_;
+  std::vector<std::uint16_t> far_depth_;  // max_depth in millimetres, one per camera column
+  std::vector<float> far_rho_;
+  std::vector<int> far_index_, far_column_;
   std::vector<Sample> samples_;
+  std::vector<ColourSample> colour_only_;   // indexed like samples_
   std::array<float, 256> inverse_count_{};  // 1 / n
   int tiles_across_ = 0;
   std::size_t frames_used_ = 0;

@@ -21,6 +21,12 @@ struct PanoramaScanOptions {
   int columns_per_beam = 4;
   double range_min = 0.45;  ///< metres (the seed's depth-scan limits)
   double range_max = 5.0;
+  /// Radians. A depth camera measures nothing beyond its range (depth 0, as too near or a
+  /// black surface): a run of beams without reading at least this wide, whose neighbouring
+  /// readings lie nearer range_max than range_min, looked into open space and clears to
+  /// range_max (+inf); narrower runs, and runs next to near readings, stay unknown (NaN).
+  /// The seed's rule, with its 6 Xtion columns (0.54 degree); 0 = never.
+  double no_return_min_width = 0.0095;
 
   /// Each option with its range, unit and description; to_planar_scan() checks the rest
   /// (range_min < range_max, elevation_min <= elevation_max, columns_per_beam dividing the
@@ -31,7 +37,9 @@ struct PanoramaScanOptions {
 /// Beam i points at -pi + (i + 0.5) * columns_per_beam * step (counter-clockwise, panorama
 /// frame) and reads the nearest cylinder distance within [range_min, range_max] over its rows
 /// and columns (as depthimage_to_laserscan takes the nearest); +inf when all its samples lie
-/// beyond range_max (free to range_max), NaN when it has none in range (ignored by the grid).
+/// beyond range_max (free to range_max) or it belongs to a wide run without readings that
+/// faces open space (no_return_min_width), NaN when it has none in range (ignored by the
+/// grid).
 Result<PlanarScan, PanoramaError> to_planar_scan(const Panorama& panorama,
                                                  const PanoramaScanOptions& options = {});
 

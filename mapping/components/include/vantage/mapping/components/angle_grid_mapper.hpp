@@ -2,14 +2,22 @@
 // vantage::mapping::AngleGridMapper: the angle-enhanced occupancy grid (vantage::angle_grid) as a
 // component (node name angle_grid_mapper).
 //
+// By default the grid records what the camera saw (as in Mox et al.): only panoramas are
+// inserted, and it is the planners' map; navigation keeps SLAM's laser map. use_scan adds the
+// laser's scans (an ablation: the bins then also record laser viewpoints).
+//
 // Subscribes
-//   scan        sensor_msgs/LaserScan, sensor-data QoS. The sensor pose is map_frame <- the
+//   scan        (use_scan) sensor_msgs/LaserScan, sensor-data QoS. The sensor pose is map_frame <-
+//   the
 //               scan's frame at its stamp, from TF (a level laser, z up); a scan waits up to
 //               transform_timeout_s for that transform, then is dropped with a warning. Every
 //               scan_decimation-th scan is inserted; cells within footprint_radius of base_frame
 //               at the scan's stamp are then forced free (the robot stands there).
 //   panorama    vantage_msgs/Panorama, reliable: the rows around its horizon as a planar scan
-//               (to_planar_scan, the panorama_* options) from the panorama centre.
+//               (to_planar_scan, the panorama_* options; depth from camera.depth_min to
+//               camera.depth_max) from the panorama centre, inserted once for each frame that
+//               saw a direction on average (DepthCameraSpec::views_per_direction of its
+//               frame_count), as if each frame's horizon were inserted.
 // Publishes
 //   angle_grid       vantage_msgs/AngleGrid, full = false: the tiles changed since the previous
 //                    update, every update_period_s when something changed, numbered 1, 2 ...
@@ -32,6 +40,7 @@
 #include <optional>
 #include <string>
 
+#include <vantage/base/depth_camera.hpp>
 #include <vantage/mapping/angle_grid.hpp>
 #include <vantage/mapping/panorama_scan.hpp>
 #include <vantage/node.hpp>
@@ -73,6 +82,7 @@ class AngleGridMapper : public Node {
   std::int64_t scan_decimation_ = 1;
   Duration transform_timeout_{0};
   PanoramaScanOptions panorama_scan_;
+  DepthCameraSpec camera_;
 
   std::optional<AngleGrid> grid_;
   tf::TransformBuffer buffer_;
