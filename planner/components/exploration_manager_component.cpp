@@ -41,6 +41,7 @@
 #include <deque>
 #include <limits>
 #include <memory>
+#include <numbers>
 #include <optional>
 #include <stdexcept>
 #include <string>
@@ -440,7 +441,11 @@ bool ExplorationManagerNode::bind_options() {
 }
 
 PlannerResult<std::unique_ptr<GoalSelector>> ExplorationManagerNode::make_selector() {
-  return plugin_->make(planner_options_->values(), shared_->get().common());
+  PlannerCommon common = shared_->get().common();
+  // A panorama: the turn, then the wait for the mapper to fold it in.
+  common.capture_time =
+      2.0 * std::numbers::pi / std::max(options_.capture_speed, 1e-3) + options_.settle_time;
+  return plugin_->make(planner_options_->values(), common);
 }
 
 std::optional<Pose2> ExplorationManagerNode::robot_pose() {

@@ -16,7 +16,14 @@ const options::Schema<CsqmiSelectorOptions>& CsqmiSelectorOptions::schema() {
         .add("min_information", &CsqmiSelectorOptions::min_information, {0.0, 1e9}, "bits",
              "A goal below this ends the mission")
         .add("travel_weight", &CsqmiSelectorOptions::travel_weight, {0.0, 100.0}, "1/m",
-             "score = information * exp(-travel_weight * travel)")
+             "The score is multiplied by exp(-travel_weight * travel)")
+        .add("score", &CsqmiSelectorOptions::score,
+             "rate: bits per second of mission time (information / (capture_time + travel / "
+             "travel_speed)); information: bits alone, as the seed",
+             {"rate", "information"})
+        .add("travel_speed", &CsqmiSelectorOptions::travel_speed,
+             {.min = 0.0, .max = 10.0, .min_exclusive = true}, "m/s",
+             "Average speed of travel, for the rate score")
         .nest("", &CsqmiSelectorOptions::csqmi, CsqmiOptions::schema())
         .without("min_range")  // the camera's depth range, shared by every planner
         .without("max_range")
@@ -32,6 +39,10 @@ const options::Schema<CsqmiSelectorOptions>& CsqmiSelectorOptions::schema() {
 PlannerResult<void> CsqmiSelectorOptions::validate() const {
   if (auto e = schema().check_fields(*this))
     return fail(PlannerError::kInvalidOptions, "csqmi.{}", *e);
+  if (!(capture_time > 0.0)) {
+    return fail(PlannerError::kInvalidOptions, "csqmi.capture_time must be positive, got {}",
+                capture_time);
+  }
   if (auto ok = csqmi.validate(); !ok) return ok;
   if (auto ok = skeleton.validate(); !ok) return ok;
   if (auto ok = partition.validate(); !ok) return ok;
@@ -184,6 +195,9 @@ PlannerResult<GoalDecision> CsqmiGoalSelector::select(const PlanningRequest& req
         c.score = 0.0;
       } else {
         c.score = c.gain * std::exp(-options_.travel_weight * c.travel);
+        if (options_.score == "rate") {
+          c.score /= options_.capture_time + c.travel / options_.travel_speed;
+        }
       }
       candidates.push_back(c);
     }

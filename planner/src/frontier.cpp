@@ -1,5 +1,6 @@
 #include <cmath>
 #include <limits>
+#include <optional>
 
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
@@ -22,7 +23,9 @@ const options::Schema<FrontierOptions>& FrontierOptions::schema() {
         .add("obstacle_inflation", &FrontierOptions::obstacle_inflation, {0.0, 10.0}, "m",
              "Distance the frontier search keeps from occupied cells")
         .add("min_frontier_length", &FrontierOptions::min_frontier_length, {0.0, 1000.0}, "m",
-             "Shorter frontiers are dropped");
+             "Shorter frontiers are dropped")
+        .add("revisit_radius", &FrontierOptions::revisit_radius, {0.0, 100.0}, "m",
+             "A frontier whose goal lies this near a past capture is not chosen again; 0 = off");
     return o;
   }();
   return s;
@@ -35,6 +38,10 @@ PlannerResult<void> FrontierOptions::validate() const {
     return fail(PlannerError::kInvalidOptions,
                 "frontier: need 0 <= free_threshold < occupied_threshold <= 100, got {} and {}",
                 free_threshold, occupied_threshold);
+  }
+  if (!(view_distance >= 0.0 && view_distance <= 20.0)) {
+    return fail(PlannerError::kInvalidOptions, "frontier: view_distance must be in [0, 20] m, got {}",
+                view_distance);
   }
   return exclusion.validate();
 }
@@ -156,23 +163,31 @@ Search wavefront(const grid::OccupancyGrid& map, const Classified& c,
     }
   }
   // Goals: the reached cell nearest each centroid (the centroid of a curved frontier can lie in
-  // unknown or occupied space).
-  const int window = static_cast<int>(std::ceil(1.5 / g.resolution));
+  // unknown or occupied space), at least view_distance from it when such a cell is in reach.
+  const int window =
+      static_cast<int>(std::ceil((1.5 + options.view_distance) / g.resolution));
+  const double min_d2 = options.view_distance * options.view_distance;
   for (Frontier& f : out.frontiers) {
     const grid::CellIndex cc = g.cell_at(f.centroid);
     double best = std::numeric_limits<double>::infinity();
+    double best_near = std::numeric_limits<double>::infinity();
+    std::optional<grid::CellIndex> near_goal;
     for (int dy = -window; dy <= window; ++dy) {
       for (int dx = -window; dx <= window; ++dx) {
         const grid::CellIndex q{cc.x + dx, cc.y + dy};
         if (!g.contains(q)) continue;
         if ((state[static_cast<std::size_t>((q.y + 1) * pw + q.x + 1)] & kReached) == 0) continue;
         const double d = (g.center(q) - f.centroid).squaredNorm();
-        if (d < best) {
+        if (d >= min_d2 && d < best) {
           best = d;
           f.goal = q;
+        } else if (d < min_d2 && d < best_near) {
+          best_near = d;
+          near_goal = q;
         }
       }
     }
+    if (!std::isfinite(best) && near_goal) f.goal = *near_goal;
   }
   return out;
 }
@@ -227,6 +242,12 @@ PlannerResult<GoalDecision> FrontierGoalSelector::select(const PlanningRequest& 
     cand.score = std::isfinite(cand.travel) ? -cand.travel : -std::numeric_limits<double>::max();
     cand.group = static_cast<int>(i);
     cand.status = exclusion_status(request, cand.position, options_.exclusion);
+    for (const Eigen::Vector2d& c : request.captures) {
+      if (cand.status == CandidateStatus::kEligible && options_.revisit_radius > 0.0 &&
+          (c - cand.position).norm() < options_.revisit_radius) {
+        cand.status = CandidateStatus::kBlacklisted;
+      }
+    }
     if (cand.status == CandidateStatus::kEligible && !std::isfinite(cand.travel)) {
       cand.status = CandidateStatus::kUnreachable;
     }

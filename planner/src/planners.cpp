@@ -103,6 +103,7 @@ void add_builtin_goal_selectors(GoalSelectorFactory& factory) {
         o.skeleton.clearance = common.clearance;
         o.csqmi.min_range = common.camera.depth_min;
         o.csqmi.max_range = common.camera.depth_max;
+        o.capture_time = common.capture_time;
         auto s = CsqmiGoalSelector::create(o);
         if (!s) return std::unexpected(s.error());
         return std::unique_ptr<GoalSelector>(std::move(*s));
@@ -112,6 +113,7 @@ void add_builtin_goal_selectors(GoalSelectorFactory& factory) {
       [](FrontierOptions o,
          const PlannerCommon& common) -> PlannerResult<std::unique_ptr<GoalSelector>> {
         o.exclusion = common.exclusion;
+        o.view_distance = common.camera.depth_min;
         auto s = FrontierGoalSelector::create(o);
         if (!s) return std::unexpected(s.error());
         return std::unique_ptr<GoalSelector>(std::move(*s));

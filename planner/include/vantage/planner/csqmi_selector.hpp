@@ -9,12 +9,17 @@
 // maximum of CSQMI along the segment at a fraction of the cost of evaluating every cell
 // (candidate_spacing = 0 evaluates every cell, as the seed does).
 //
-// Score = gain * exp(-travel_weight * travel): travel_weight = 0 (the seed) takes the most
-// informative goal wherever it is.
+// Score, by `score`:
+//   "rate" (default): bits per second of mission time, gain / (capture_time + travel /
+//     travel_speed) * exp(-travel_weight * travel): a goal across the building must promise
+//     that much more than one next door, so the robot finishes a region before it leaves it.
+//   "information": gain * exp(-travel_weight * travel); travel_weight = 0 (the seed) takes the
+//     most informative goal wherever it is.
 
 #include <functional>
 #include <memory>
 #include <optional>
+#include <string>
 
 #include <vantage/base/options_fwd.hpp>
 #include <vantage/planner/csqmi.hpp>
@@ -32,6 +37,9 @@ struct CsqmiSelectorOptions {
   double candidate_spacing = 0.25;  ///< metres along a segment between first-pass evaluations
   double min_information = 1.0;     ///< bits; below this a goal is not worth a panorama
   double travel_weight = 0.0;       ///< 1/m in the score's exp(-travel_weight * travel)
+  std::string score = "rate";       ///< "rate" or "information" (see the header comment)
+  double capture_time = 30.0;       ///< seconds a panorama takes (set from the manager's)
+  double travel_speed = 0.3;        ///< metres per second of travel, on average
 
   PlannerResult<void> validate() const;
   /// Names, ranges, units and descriptions of the options above (parameters of a planner).

@@ -26,6 +26,13 @@ struct FrontierOptions {
   int occupied_threshold = 65;
   double obstacle_inflation = 0.3;    ///< metres; the search keeps this far from occupied cells
   double min_frontier_length = 0.75;  ///< metres (cells x resolution); shorter ones are dropped
+  /// Metres: the goal is the reached cell nearest the frontier's centroid that is at least this
+  /// far from it (a depth camera sees nothing nearer than its depth_min); 0 = the nearest.
+  double view_distance = 0.0;
+  /// Metres: a frontier whose goal lies this near a past capture was looked at from there and
+  /// stayed unresolved (too near, occluded, out of the camera's reach): it is not chosen again
+  /// (status blacklisted). 0 = off.
+  double revisit_radius = 0.5;
   ExclusionOptions exclusion;
 
   PlannerResult<void> validate() const;

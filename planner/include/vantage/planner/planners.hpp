@@ -31,6 +31,8 @@ struct PlannerCommon {
   double clearance = 0.2;  ///< metres goals keep from non-free cells (the robot's radius)
   /// The camera whose panoramas the planners predict: its depth range is their sensor range.
   DepthCameraSpec camera;
+  /// Seconds one panorama takes (the turn and the wait for the map), for scores per second.
+  double capture_time = 30.0;
 };
 
 struct NbvLinesOptions {
