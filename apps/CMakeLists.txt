@@ -1,4 +1,5 @@
-# The vantage command-line tool: build/bin/vantage.
+# vantage eval's library (statistics, tables, plots), then the command-line tool: build/bin/vantage.
+add_subdirectory(eval)
 add_executable(vantage
   vantage/main.cpp
   vantage/cli.cpp

@@ -9,3 +9,8 @@ vantage_test(vantage_explore_test
   LIBS yaml-cpp
   TIMEOUT 600)
 add_dependencies(vantage_explore_test vantage)
+
+# vantage eval's library: statistics, summary reading, tables, plots.
+vantage_test(vantage_eval_library_test
+  SOURCES statistics_test.cpp
+  LIBS vantage::eval)
