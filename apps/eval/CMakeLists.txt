@@ -5,5 +5,9 @@
 vantage_library(eval
   SOURCES
     src/statistics.cpp
-  PUBLIC_LIBS vantage::base
+    src/mission.cpp
+    src/results_table.cpp
+    src/plots.cpp
+  PUBLIC_LIBS vantage::base opencv_core
+  PRIVATE_LIBS opencv_imgproc opencv_imgcodecs
 )

@@ -12,5 +12,5 @@ add_dependencies(vantage_explore_test vantage)
 
 # vantage eval's library: statistics, summary reading, tables, plots.
 vantage_test(vantage_eval_library_test
-  SOURCES statistics_test.cpp
-  LIBS vantage::eval)
+  SOURCES statistics_test.cpp results_table_test.cpp
+  LIBS vantage::eval opencv_imgcodecs)
