@@ -24,11 +24,13 @@ if(TARGET vantage_sim)
     VANTAGE_CONFIG_DIR="${PROJECT_SOURCE_DIR}/config")
   add_dependencies(vantage vantage_hw_components)
 endif()
-# vantage explore: the simulated mission, when every module is built.
+# vantage explore: the simulated mission, and vantage eval, which runs a grid of them, when every
+# module is built.
 if(TARGET vantage_sim AND TARGET vantage_perception_convert AND TARGET vantage_planner_components)
-  target_sources(vantage PRIVATE vantage/explore_command.cpp vantage/mission_report.cpp)
+  target_sources(vantage PRIVATE vantage/explore_command.cpp vantage/mission_report.cpp
+    vantage/eval_command.cpp)
   target_link_libraries(vantage PRIVATE vantage::convert vantage::perception_convert
-    vantage::fusion vantage::grid opencv_imgproc opencv_imgcodecs)
+    vantage::fusion vantage::grid vantage::eval vantage::planner opencv_imgproc opencv_imgcodecs)
   target_compile_definitions(vantage PRIVATE VANTAGE_WITH_EXPLORE)
   add_dependencies(vantage vantage_mapping_components vantage_planner_components
     vantage_perception_components)

@@ -71,5 +71,6 @@ int param_command(const std::vector<std::string>& args);
 int sim_command(const std::vector<std::string>& args);
 int slam_eval_command(const std::vector<std::string>& args);
 int explore_command(const std::vector<std::string>& args);
+int eval_command(const std::vector<std::string>& args);
 
 }  // namespace vantage::cli

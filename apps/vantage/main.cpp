@@ -26,6 +26,9 @@ Framework:
 Robot:
   explore [--world W --planner P ...]
                                  the exploration mission on a simulated world; writes a run folder
+  eval [--worlds W --planners P1,P2 --seeds N ...]
+                                 a grid of missions in parallel; results.csv, table.md (the paper
+                                 beside ours, paired tests of the planners) and plots
   sim render|worlds              the simulator: render a camera view to PNGs, list the worlds
   slam-eval --log F --relations F
                                  SLAM offline on a CARMEN log, scored against relations
@@ -56,6 +59,7 @@ int main(int argc, char** argv) {
       {"slam-eval", {vantage::cli::slam_eval_command}},
 #ifdef VANTAGE_WITH_EXPLORE
       {"explore", {vantage::cli::explore_command}},
+      {"eval", {vantage::cli::eval_command}},
 #endif
   };
   if (argc < 2 || std::string(argv[1]) == "--help" || std::string(argv[1]) == "-h" ||

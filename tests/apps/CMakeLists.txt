@@ -10,7 +10,14 @@ vantage_test(vantage_explore_test
   TIMEOUT 600)
 add_dependencies(vantage_explore_test vantage)
 
-# vantage eval's library: statistics, summary reading, tables, plots.
+# vantage eval: its library (statistics, summary reading, tables, plots), then the verb end to
+# end on a tiny grid of real missions.
 vantage_test(vantage_eval_library_test
   SOURCES statistics_test.cpp results_table_test.cpp
   LIBS vantage::eval opencv_imgcodecs)
+
+vantage_test(vantage_eval_test
+  SOURCES eval_test.cpp
+  LIBS yaml-cpp
+  TIMEOUT 300)
+add_dependencies(vantage_eval_test vantage)

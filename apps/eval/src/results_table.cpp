@@ -416,7 +416,8 @@ std::string table_markdown(std::span<const MissionResult> missions, const TableC
     out += "## Failed missions\n\n";
     for (const auto& m : missions) {
       if (m.ok) continue;
-      out += fmt::format("- {}: {} (log: {})\n", m.name, m.failure, m.log.string());
+      out += fmt::format("- {}: {}", m.name, m.failure);
+      out += m.log.empty() ? "\n" : fmt::format(" (log: {})\n", m.log.string());
     }
     out += "\n";
   }
