@@ -440,4 +440,28 @@ TEST(PlotsTest, EvaluationFiguresCoverEveryPlotAndAreWritten) {
   std::filesystem::remove_all(folder);
 }
 
+TEST(PlotsTest, TimelinesGiveTheCurvesOfAreaAndObjectsWhenEveryMissionHasOne) {
+  const std::string timeline =
+      "\n  \"timeline\": [{\"time_s\": 0, \"explored_area_m2\": 20, \"objects_detected\": 0}, "
+      "{\"time_s\": 400, \"explored_area_m2\": 150, \"objects_detected\": 2}],";
+  const std::vector<MissionResult> missions = {
+      mission({"aces", 1, "csqmi", 8, 1}, 4, 3, 1, 80, timeline),
+      mission({"aces", 1, "frontier", 8, 1}, 3, 2, 1, 60, timeline)};
+  const auto figures = evaluation_figures(missions, "aces");
+  ASSERT_EQ(figures.size(), 6u);
+  const Figure& found = figures[3].figure;
+  const Figure& area = figures[5].figure;
+  EXPECT_THAT(area.note, Not(HasSubstr("no explored area")));
+  EXPECT_THAT(found.note, Not(HasSubstr("first panorama")));
+  // A faint curve per mission and a mean per planner.
+  ASSERT_EQ(area.series.size(), 4u);
+  EXPECT_EQ(area.series[0].kind, SeriesKind::kLine);
+  EXPECT_THAT(area.series[0].y, ElementsAre(20, 150, 150));  // held to the mission's end
+  EXPECT_EQ(found.series[0].y.back(), 2.0);
+  // One mission without a timeline: back to what the summaries have.
+  std::vector<MissionResult> mixed = missions;
+  mixed.push_back(mission({"aces", 1, "csqmi", 8, 2}, 4, 3, 1, 80));
+  EXPECT_THAT(evaluation_figures(mixed, "aces")[5].figure.note, HasSubstr("no explored area"));
+}
+
 }  // namespace

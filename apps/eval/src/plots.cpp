@@ -412,6 +412,22 @@ Figure by_trial(std::span<const MissionResult> missions, const std::string& worl
   return f;
 }
 
+// True when every finished mission of `world` (and at least one) has `key` in its timeline.
+bool has_timeline(std::span<const MissionResult> missions, const std::string& world,
+                  const std::string& key) {
+  bool any = false;
+  for (const auto& m : missions) {
+    if (!m.ok || m.key.world != world) continue;
+    if (!m.summary.timeline.contains(key)) return false;
+    any = true;
+  }
+  return any;
+}
+
+std::function<std::vector<TimePoint>(const Summary&)> timeline_of(const std::string& key) {
+  return [key](const Summary& s) { return s.timeline.at(key); };
+}
+
 // A point per finished mission, (x_key, y_key) of its summary, a series per method.
 void add_scatter(Figure& f, std::span<const MissionResult> missions, const std::string& world,
                  const std::vector<Method>& methods, std::string_view x_key,
@@ -556,10 +572,17 @@ std::vector<NamedFigure> evaluation_figures(std::span<const MissionResult> missi
   add_scatter(scatter, missions, world, methods, "path_length_m", "objects_detected");
   out.push_back({name + "_objects_vs_distance", std::move(scatter)});
 
-  Figure found = over_time(missions, world, methods, objects_found_over_time, true);
+  // From the timeline when every finished mission has one, else from the panoramas.
+  Figure found;
+  if (has_timeline(missions, world, "objects_detected")) {
+    found = over_time(missions, world, methods, timeline_of("objects_detected"), true);
+    found.note = fmt::format("lenient rule{}; each mission faint, the mean bold", of_world);
+  } else {
+    found = over_time(missions, world, methods, objects_found_over_time, true);
+    found.note = fmt::format("lenient rule{}; an object counts from the first panorama that saw it",
+                             of_world);
+  }
   found.title = fmt::format("{}: objects found against time", name);
-  found.note =
-      fmt::format("lenient rule{}; an object counts from the first panorama that saw it", of_world);
   found.y_label = "objects found";
   out.push_back({name + "_objects_vs_time", std::move(found)});
 
@@ -569,18 +592,9 @@ std::vector<NamedFigure> evaluation_figures(std::span<const MissionResult> missi
   captured.y_label = "panoramas";
   out.push_back({name + "_panoramas_vs_time", std::move(captured)});
 
-  // Curves of the explored area when every finished mission of the world has them.
-  bool timeline = false;
-  for (const auto& m : missions) {
-    if (!m.ok || m.key.world != world) continue;
-    timeline = m.summary.timeline.contains("explored_area_m2");
-    if (!timeline) break;
-  }
   Figure area;
-  if (timeline) {
-    area = over_time(
-        missions, world, methods,
-        [](const Summary& s) { return s.timeline.at("explored_area_m2"); }, false);
+  if (has_timeline(missions, world, "explored_area_m2")) {
+    area = over_time(missions, world, methods, timeline_of("explored_area_m2"), false);
     area.note = "each mission faint, the mean over missions bold";
   } else {
     area.x_label = "simulated time to stop (s)";

@@ -56,9 +56,11 @@ cv::Scalar palette(int i);
 ///   objects found (lenient) per planner and trial: bars with 95% CI whiskers;
 ///   panoramas per planner and trial, with the seed paper's Table I as markers (perch_office);
 ///   objects found against distance travelled: a scatter per planner;
-///   objects found, panoramas and (when summary.json has a timeline) explored area against
-///   simulated time: each mission faint, the planner's mean over its missions bold; without a
-///   timeline, explored area at the end of each mission against its time to stop.
+///   objects found, panoramas and explored area against simulated time: each mission faint,
+///   the planner's mean over its missions bold. Objects found and explored area come from the
+///   summaries' "timeline" (its objects_detected and explored_area_m2) when every mission has
+///   one; without it, objects count from the first panorama that saw them (see
+///   objects_found_over_time) and the explored area is a point per mission at its end.
 /// Each comes with a file name stem: <world>_objects_by_trial, <world>_panoramas_by_trial,
 /// <world>_objects_vs_distance, <world>_objects_vs_time, <world>_panoramas_vs_time,
 /// <world>_area_vs_time.
