@@ -86,6 +86,8 @@ class Canvas {
     const double w = image_.cols - kLeft - right_, h = image_.rows - kTop - kBottom;
     return {kLeft + (x - x0_) / (x1_ - x0_) * w, kTop + h - (y - y0_) / (y1_ - y0_) * h};
   }
+  double y_low() const { return y0_; }
+  double y_high() const { return y1_; }
   cv::Point pixel(double x, double y) const {
     const cv::Point2d p = at(x, y);
     return {static_cast<int>(std::lround(p.x)), static_cast<int>(std::lround(p.y))};
@@ -100,10 +102,14 @@ class Canvas {
 void draw_whisker(cv::Mat& image, const Canvas& c, double x, double low, double high,
                   const cv::Scalar& colour) {
   if (!std::isfinite(low) || !std::isfinite(high)) return;
-  const cv::Point a = c.pixel(x, low), b = c.pixel(x, high);
+  // An end beyond the axis is cut there, without its cap.
+  const cv::Point a = c.pixel(x, std::max(low, c.y_low())),
+                  b = c.pixel(x, std::min(high, c.y_high()));
   cv::line(image, a, b, colour, 1, cv::LINE_AA);
-  cv::line(image, a - cv::Point(5, 0), a + cv::Point(5, 0), colour, 1, cv::LINE_AA);
-  cv::line(image, b - cv::Point(5, 0), b + cv::Point(5, 0), colour, 1, cv::LINE_AA);
+  if (low >= c.y_low())
+    cv::line(image, a - cv::Point(5, 0), a + cv::Point(5, 0), colour, 1, cv::LINE_AA);
+  if (high <= c.y_high())
+    cv::line(image, b - cv::Point(5, 0), b + cv::Point(5, 0), colour, 1, cv::LINE_AA);
 }
 
 void draw_diamond(cv::Mat& image, cv::Point p, const cv::Scalar& colour, int r = 7) {
@@ -257,7 +263,9 @@ cv::Mat render(const Figure& f, int width, int height) {
     const Series& s = f.series[i];
     for (const double v : s.x) xr.add(v);
     for (const double v : s.y) yr.add(v);
-    for (const double v : s.low) yr.add(v);
+    // Counts and areas are not negative: with y_from_zero an interval reaching below zero is
+    // cut at the axis rather than stretching it.
+    for (const double v : s.low) yr.add(f.y_from_zero ? std::max(v, 0.0) : v);
     for (const double v : s.high) yr.add(v);
   }
   if (yr.empty()) {

@@ -39,8 +39,8 @@ struct Figure {
   /// Names of the categories along x (bars); empty for a numeric x axis.
   std::vector<std::string> categories;
   std::vector<Series> series;
-  bool y_from_zero = true;
-  std::string note;  ///< a line under the title, e.g. what the data leave out
+  bool y_from_zero = true;  ///< the y axis starts at 0 at the most; whiskers below 0 are cut
+  std::string note;         ///< a line under the title, e.g. what the data leave out
 };
 
 /// About `target` round tick values (1, 2 or 5 times a power of ten) covering [low, high].
