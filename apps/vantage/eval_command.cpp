@@ -97,6 +97,7 @@ std::vector<std::string> split_list(const std::string& flag, const std::string& 
   return items;
 }
 
+// `item` of the value `whole` of `flag` (a list's item, or the whole value).
 std::int64_t parse_integer(const std::string& flag, const std::string& item,
                            const std::string& whole, std::int64_t low, std::int64_t high) {
   std::size_t used = 0;
@@ -107,8 +108,8 @@ std::int64_t parse_integer(const std::string& flag, const std::string& item,
     used = 0;
   }
   if (used != item.size() || v < low || v > high) {
-    throw UsageError(
-        fmt::format("{} takes integers from {} to {}, got '{}'", flag, low, high, whole));
+    throw UsageError(fmt::format("{} takes {} from {} to {}, got '{}'", flag,
+                                 item == whole ? "an integer" : "integers", low, high, whole));
   }
   return v;
 }
