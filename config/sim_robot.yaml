@@ -17,8 +17,10 @@ container:
 parameters:
   use_sim_time: true
   # The RGB-D camera, once for all: what the simulator renders, what the angle grid takes from a
-  # panorama and what the planners expect a panorama to see (an ASUS Xtion Pro Live).
-  camera: {hfov: 1.0122909661567112, depth_min: 0.8, depth_max: 3.5}
+  # panorama and what the planners expect a panorama to see. An ASUS Xtion Pro Live: 58 degrees
+  # wide; its data sheet gives depth from 0.8 to 3.5 m, it measures farther with more noise, and
+  # the seed's mapper reads it to 5 m.
+  camera: {hfov: 1.0122909661567112, depth_min: 0.8, depth_max: 5.0}
 components:
   - class: vantage::hw::SimWorld
     name: sim_world
@@ -34,7 +36,7 @@ components:
   - class: vantage::mapping::AngleGridMapper
     name: angle_grid_mapper
     parameters:
-      bins: 8
+      bins: 4
   - class: vantage::mapping::PanoramaCapture
     name: panorama_capture
   - class: vantage::mapping::PanoramaMap3D

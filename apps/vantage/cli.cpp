@@ -1,11 +1,11 @@
 #include "cli.hpp"
 
-#include <csignal>
-#include <pthread.h>
-
 #include <algorithm>
+#include <csignal>
 #include <cstdlib>
 #include <thread>
+
+#include <pthread.h>
 
 namespace vantage::cli {
 
@@ -28,7 +28,8 @@ Args::Args(const std::vector<std::string>& argv, const std::vector<std::string>&
       }
     } else if (std::find(flags.begin(), flags.end(), a) != flags.end()) {
       options_[a].push_back("");
-    } else if (a.size() > 1 && a.front() == '-' && !std::isdigit(static_cast<unsigned char>(a[1]))) {
+    } else if (a.size() > 1 && a.front() == '-' &&
+               !std::isdigit(static_cast<unsigned char>(a[1]))) {
       throw UsageError("unknown option " + a);
     } else {
       positional_.push_back(a);
@@ -41,7 +42,9 @@ std::string Args::positional(std::size_t i, const std::string& what) const {
   return positional_[i];
 }
 
-bool Args::flag(const std::string& name) const { return options_.contains(name); }
+bool Args::flag(const std::string& name) const {
+  return options_.contains(name);
+}
 
 std::optional<std::string> Args::value(const std::string& name) const {
   auto it = options_.find(name);
@@ -59,7 +62,8 @@ double Args::number(const std::string& name, double fallback) const {
   if (!v) return fallback;
   char* end = nullptr;
   const double d = std::strtod(v->c_str(), &end);
-  if (end == v->c_str() || *end != '\0') throw UsageError(name + " takes a number, got '" + *v + "'");
+  if (end == v->c_str() || *end != '\0')
+    throw UsageError(name + " takes a number, got '" + *v + "'");
   return d;
 }
 

@@ -2,10 +2,6 @@
 
 #include <cstdio>
 
-#include <composition_interfaces/srv/list_nodes.hpp>
-#include <composition_interfaces/srv/load_node.hpp>
-#include <composition_interfaces/srv/unload_node.hpp>
-
 #include <vantage/component_loader.hpp>
 #include <vantage/graph.hpp>
 #include <vantage/parameter_file.hpp>
@@ -13,6 +9,9 @@
 
 #include "cli.hpp"
 #include "service_call.hpp"
+#include <composition_interfaces/srv/list_nodes.hpp>
+#include <composition_interfaces/srv/load_node.hpp>
+#include <composition_interfaces/srv/unload_node.hpp>
 
 namespace vantage::cli {
 
@@ -105,7 +104,8 @@ int unload(const Args& args) {
   CliNode cli("component_unload");
   auto resp = call_service<composition_interfaces::srv::UnloadNode>(
       cli, container + "/_container/unload_node", req);
-  if (!resp.success()) throw CommandError("failed to unload component " + id_text + ": " + resp.error_message());
+  if (!resp.success())
+    throw CommandError("failed to unload component " + id_text + ": " + resp.error_message());
   std::printf("Unloaded component %llu from '%s' container node\n", id, container.c_str());
   return 0;
 }

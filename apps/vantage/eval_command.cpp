@@ -57,7 +57,7 @@ Ctrl-C stops the running missions and writes the results of those that finished.
   --planners P1,P2      csqmi, frontier, nbv_lines, nbv_labels, nbv_combined (csqmi,frontier)
   --trials T1,T2        the worlds' object placements (every placement of each world)
   --seeds N             seeds 1..N of each mission (5)
-  --bins B1,B2          angular bins of the angle grid (8)
+  --bins B1,B2          angular bins of the angle grid (4)
   --budget-s S          mission time budget in simulated seconds (900)
   --detector NAME       sim, saliency or dnn (explore's default: sim)
   -p NODE.KEY:=VALUE    a parameter for every mission (see vantage explore --help)
@@ -252,7 +252,7 @@ Plan make_plan(const Args& args) {
   std::optional<std::vector<int>> trials;
   if (args.value("--trials")) trials = integer_list(args, "--trials", 1, 1000);
   const std::vector<int> bins =
-      args.value("--bins") ? integer_list(args, "--bins", 1, 360) : std::vector<int>{8};
+      args.value("--bins") ? integer_list(args, "--bins", 1, 360) : std::vector<int>{4};
   const std::int64_t seeds =
       args.value("--seeds")
           ? parse_integer("--seeds", *args.value("--seeds"), *args.value("--seeds"), 1, 100000)

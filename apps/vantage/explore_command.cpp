@@ -45,7 +45,7 @@ map.pgm/.yaml, the panoramas, the 3D map map.ot).
   --world NAME|PATH     a world of config/worlds or a world folder (perch_office)
   --trial N             the world's object placement (1)
   --planner NAME        csqmi, frontier, nbv_lines, nbv_labels or nbv_combined (csqmi)
-  --bins N              angular bins of the angle grid, 1 = a plain grid (8)
+  --bins N              angular bins of the angle grid, 1 = a plain grid (4, as the seed)
   --detector NAME       sim, saliency or dnn (sim)
   --seed N              seed of the simulator, SLAM and the detector (1)
   --budget-s S          mission time budget in simulated seconds (900)
@@ -152,8 +152,8 @@ class ProgressLine {
 
  private:
   std::string figures() const {
-    return fmt::format("{:6.0f} s  {:2} panoramas  {:5.0f} m2  {:2} objects", sim_s_, panoramas_,
-                       area_m2_, objects_);
+    return fmt::format("{:6.0f} s  {:2} panoramas  {:5.0f} m2  {:2} objects found", sim_s_,
+                       panoramas_, area_m2_, objects_);
   }
   void print_in_place() {
     std::string line = figures() + "  " + decision_;
@@ -217,6 +217,7 @@ class MissionRecorder {
         "panorama", QoS::default_qos(), [this](const vantage_msgs::msg::Panorama& m) {
           record_.captures.push_back({m.capture_id(), convert::to_pose2(m.pose()),
                                       convert::from_msg(m.end_stamp()).seconds()});
+          record_.timeline.push_back(sample_now(record_, node_->now().seconds()));
         });
     map_ = node_->create_subscription<nav_msgs::msg::OccupancyGrid>(
         "angle_grid/flat", QoS::latched(), [this](const nav_msgs::msg::OccupancyGrid& m) {
@@ -232,8 +233,13 @@ class MissionRecorder {
         });
     // The tool's own limit, should the mission not finish by itself.
     limit_ = node_->create_timer(from_seconds(1.0), [this, &executor, stop_after_s] {
-      progress_.update(node_->now().seconds(), record_.captures.size(),
-                       explored_area_m2(record_.map), record_.fused.size());
+      const double now_s = node_->now().seconds();
+      if (now_s >= next_sample_s_) {
+        record_.timeline.push_back(sample_now(record_, now_s));
+        next_sample_s_ += kTimelinePeriodS;
+      }
+      progress_.update(now_s, record_.captures.size(), record_.timeline.back().explored_area_m2,
+                       record_.timeline.back().objects_detected);
       if (finished_ || node_->now().seconds() < stop_after_s) return;
       finished_ = true;
       record_.stop_reason = "tool_time_limit";
@@ -253,8 +259,11 @@ class MissionRecorder {
   bool finished() const { return finished_; }
 
  private:
+  static constexpr double kTimelinePeriodS = 10.0;
+
   MissionRecord& record_;
   ProgressLine progress_;
+  double next_sample_s_ = 0.0;
   std::unique_ptr<Node> node_;
   Executor* executor_ = nullptr;
   bool finished_ = false;
@@ -298,11 +307,12 @@ int explore_command(const std::vector<std::string>& argv) {
   s.world = args.value("--world").value_or("perch_office");
   s.trial = static_cast<int>(integer_option(args, "--trial", 1, 1, 1000));
   s.planner = args.value("--planner").value_or("csqmi");
-  s.bins = static_cast<int>(integer_option(args, "--bins", 8, 1, 360));
+  s.bins = static_cast<int>(integer_option(args, "--bins", 4, 1, 360));
   s.detector = args.value("--detector").value_or("sim");
   s.seed = static_cast<std::uint64_t>(integer_option(args, "--seed", 1, 0, INT64_MAX));
   const double budget_s = args.number("--budget-s", 900.0);
   if (!(budget_s > 0.0)) throw UsageError("--budget-s takes a positive number of seconds");
+  record.budget_s = budget_s;
   const double real_time_factor = args.number("--real-time-factor", 0.0);
   if (!(real_time_factor >= 0.0)) throw UsageError("--real-time-factor takes a number >= 0");
   const std::filesystem::path out = args.value("--out").value_or(

@@ -1,8 +1,6 @@
 // vantage: the command-line tool of the framework and the exploration robot.
 
 #include <csignal>
-#include <pthread.h>
-
 #include <cstdio>
 #include <iostream>
 #include <map>
@@ -10,10 +8,12 @@
 #include <vector>
 
 #include "cli.hpp"
+#include <pthread.h>
 
 namespace {
 
-constexpr const char* kUsage = R"(usage: vantage <verb> [arguments]   (vantage <verb> --help for each)
+constexpr const char* kUsage =
+    R"(usage: vantage <verb> [arguments]   (vantage <verb> --help for each)
 
 Framework:
   run <composition.yaml>        run a container with the components of a composition file

@@ -203,6 +203,7 @@ std::string summary_json(const MissionRecord& r, const perception::EvaluationRes
                      number(r.path_length_m));
   out += fmt::format("  \"explored_area_m2\": {},\n  \"sim_time_s\": {},\n  \"wall_time_s\": {},\n",
                      number(explored_area_m2(r.map)), number(r.sim_time_s), number(r.wall_time_s));
+  out += fmt::format("  \"budget_s\": {},\n", number(r.budget_s));
   out += fmt::format("  \"stop_reason\": {},\n  \"stop_detail\": {},\n  \"collisions\": {},\n",
                      json_quote(r.stop_reason), json_quote(r.stop_detail), r.collisions);
   out += "  \"captures\": [";
@@ -213,6 +214,16 @@ std::string summary_json(const MissionRecord& r, const perception::EvaluationRes
                        number(c.time_s));
   }
   out += r.captures.empty() ? "],\n" : "\n  ],\n";
+  out += "  \"timeline\": [";
+  for (std::size_t i = 0; i < r.timeline.size(); ++i) {
+    const TimelineSample& t = r.timeline[i];
+    out += fmt::format(
+        "{}\n    {{\"time_s\": {}, \"explored_area_m2\": {}, \"path_length_m\": {}, "
+        "\"panoramas\": {}, \"objects_detected\": {}, \"objects_detected_iou\": {}}}",
+        i ? "," : "", number(t.time_s), number(t.explored_area_m2), number(t.path_length_m),
+        t.panoramas, t.objects_detected, t.objects_detected_iou);
+  }
+  out += r.timeline.empty() ? "],\n" : "\n  ],\n";
   out += fmt::format("  \"objects_in_world\": {},\n  \"objects_detected\": {},\n", r.truth.size(),
                      eval.true_positives);
   out += fmt::format("  \"matching\": {},\n",
@@ -265,15 +276,35 @@ double explored_area_m2(const grid::OccupancyGrid& map) {
   return static_cast<double>(known) * map.geometry.resolution * map.geometry.resolution;
 }
 
+perception::EvaluationOptions lenient_matching() {
+  perception::EvaluationOptions matching;
+  matching.center_margin = kCenterMargin;
+  return matching;
+}
+
+TimelineSample sample_now(const MissionRecord& record, double time_s) {
+  TimelineSample s;
+  s.time_s = time_s;
+  s.explored_area_m2 = explored_area_m2(record.map);
+  s.path_length_m = record.path_length_m;
+  s.panoramas = record.captures.size();
+  if (!record.fused.empty() && !record.truth.empty()) {
+    s.objects_detected =
+        perception::evaluate_objects(record.fused, record.truth, lenient_matching()).true_positives;
+    s.objects_detected_iou =
+        perception::evaluate_objects(record.fused, record.truth, perception::EvaluationOptions{})
+            .true_positives;
+  }
+  return s;
+}
+
 Result<perception::EvaluationResult, ReportError> write_mission_report(
     const MissionRecord& record, const std::filesystem::path& folder) {
   std::error_code ec;
   std::filesystem::create_directories(folder, ec);
   if (ec) return fail(ReportError::kWrite, "cannot create {}: {}", folder.string(), ec.message());
-  perception::EvaluationOptions matching;
-  matching.center_margin = kCenterMargin;
   const perception::EvaluationResult eval =
-      perception::evaluate_objects(record.fused, record.truth, matching);
+      perception::evaluate_objects(record.fused, record.truth, lenient_matching());
   const perception::EvaluationResult strict =
       perception::evaluate_objects(record.fused, record.truth, perception::EvaluationOptions{});
   if (auto w = write_text(folder / "summary.json", summary_json(record, eval, strict)); !w) {

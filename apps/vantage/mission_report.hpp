@@ -38,6 +38,16 @@ struct MissionCapture {
   double time_s = 0.0;  ///< simulated time of the capture's end
 };
 
+/// The mission's figures at one moment of simulated time.
+struct TimelineSample {
+  double time_s = 0.0;
+  double explored_area_m2 = 0.0;
+  double path_length_m = 0.0;
+  std::size_t panoramas = 0;
+  std::size_t objects_detected = 0;      ///< by the lenient rule of the summary
+  std::size_t objects_detected_iou = 0;  ///< by 3D IoU >= 0.25 alone
+};
+
 struct MissionRecord {
   MissionSettings settings;
   std::vector<Pose2> path;  ///< ground-truth poses, in time order
@@ -53,7 +63,12 @@ struct MissionRecord {
   grid::OccupancyGrid world_map;
   std::vector<perception::FusedObject> fused;
   std::vector<perception::GroundTruthObject> truth;
+  double budget_s = 0.0;                 ///< the mission's time budget, simulated seconds
+  std::vector<TimelineSample> timeline;  ///< every 10 s and at each capture's end
 };
+
+/// The record's figures now (explored area of its map, objects found among its fused objects).
+TimelineSample sample_now(const MissionRecord& record, double time_s);
 
 /// Appends a ground-truth pose and adds the distance from the previous one to path_length_m.
 void add_path_pose(MissionRecord& record, const Pose2& pose);
@@ -65,13 +80,14 @@ enum class ReportError { kWrite };
 
 /// Writes summary.json, angle_grid.pgm/.yaml, map.png, path.txt and objects.json into `folder`
 /// (created if missing). summary.json: world, trial, planner, bins, seed, detector, panoramas,
-/// path_length_m, explored_area_m2, sim_time_s, wall_time_s, stop_reason, stop_detail,
+/// path_length_m, explored_area_m2, sim_time_s, wall_time_s, budget_s, stop_reason, stop_detail,
 /// collisions, captures [{id, x, y, yaw, time_s}], objects_in_world, objects_detected (fused
 /// objects matching a ground-truth object: the same class, and 3D IoU >= 0.25 or the fused
 /// centre within 0.25 m of the ground-truth box; one-to-one), matching, false_objects
 /// (fused objects matching none), precision, recall, the same by 3D IoU >= 0.25 alone
 /// (objects_detected_iou, precision_iou, recall_iou), and per ground-truth object {id, class,
-/// found, fused_id, iou, panoramas}. Returns the evaluation it wrote.
+/// found, fused_id, iou, panoramas}, and the timeline [{time_s, explored_area_m2, path_length_m,
+/// panoramas, objects_detected, objects_detected_iou}]. Returns the evaluation it wrote.
 Result<perception::EvaluationResult, ReportError> write_mission_report(
     const MissionRecord& record, const std::filesystem::path& folder);
 

@@ -2,15 +2,14 @@
 
 #include <cstdio>
 
-#include <rcl_interfaces/srv/get_parameters.hpp>
-#include <rcl_interfaces/srv/list_parameters.hpp>
-#include <rcl_interfaces/srv/set_parameters.hpp>
-
 #include <vantage/parameter_file.hpp>
 #include <vantage/parameter_messages.hpp>
 
 #include "cli.hpp"
 #include "service_call.hpp"
+#include <rcl_interfaces/srv/get_parameters.hpp>
+#include <rcl_interfaces/srv/list_parameters.hpp>
+#include <rcl_interfaces/srv/set_parameters.hpp>
 
 namespace vantage::cli {
 
@@ -26,12 +25,18 @@ constexpr const char* kHelp = R"(usage:
 
 std::string describe(const ParameterValue& v) {
   switch (v.type()) {
-    case ParameterType::kNotSet: return "Parameter not set";
-    case ParameterType::kBool: return std::string("Boolean value is: ") + (*v.get_if<bool>() ? "True" : "False");
-    case ParameterType::kInteger: return "Integer value is: " + v.to_string();
-    case ParameterType::kDouble: return "Double value is: " + v.to_string();
-    case ParameterType::kString: return "String value is: " + *v.get_if<std::string>();
-    default: return std::string(to_string(v.type())) + " value is: " + v.to_string();
+    case ParameterType::kNotSet:
+      return "Parameter not set";
+    case ParameterType::kBool:
+      return std::string("Boolean value is: ") + (*v.get_if<bool>() ? "True" : "False");
+    case ParameterType::kInteger:
+      return "Integer value is: " + v.to_string();
+    case ParameterType::kDouble:
+      return "Double value is: " + v.to_string();
+    case ParameterType::kString:
+      return "String value is: " + *v.get_if<std::string>();
+    default:
+      return std::string(to_string(v.type())) + " value is: " + v.to_string();
   }
 }
 
@@ -55,7 +60,8 @@ int param_command(const std::vector<std::string>& argv) {
   if (sub == "get") {
     rcl_interfaces::srv::GetParameters::Request req;
     req.names().push_back(args.positional(2, "parameter name"));
-    auto resp = call_service<rcl_interfaces::srv::GetParameters>(cli, node + "/get_parameters", req);
+    auto resp =
+        call_service<rcl_interfaces::srv::GetParameters>(cli, node + "/get_parameters", req);
     if (resp.values().empty()) throw CommandError("no answer for the parameter");
     const ParameterValue v = from_message(resp.values().front());
     std::printf("%s\n", describe(v).c_str());
@@ -70,10 +76,12 @@ int param_command(const std::vector<std::string>& argv) {
     p.name(name);
     p.value(to_message(*value));
     req.parameters().push_back(p);
-    auto resp = call_service<rcl_interfaces::srv::SetParameters>(cli, node + "/set_parameters", req);
+    auto resp =
+        call_service<rcl_interfaces::srv::SetParameters>(cli, node + "/set_parameters", req);
     if (resp.results().empty() || !resp.results().front().successful()) {
-      throw CommandError("Setting parameter failed: " +
-                         (resp.results().empty() ? std::string("no answer") : resp.results().front().reason()));
+      throw CommandError("Setting parameter failed: " + (resp.results().empty()
+                                                             ? std::string("no answer")
+                                                             : resp.results().front().reason()));
     }
     std::printf("Set parameter successful\n");
     return 0;

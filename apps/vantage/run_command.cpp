@@ -19,7 +19,8 @@ them until Ctrl-C. Any component that cannot be loaded (unknown class, library t
 load, rejected parameters) stops the start-up with an error naming the file and line.
 )";
 
-constexpr const char* kContainerHelp = R"(usage: vantage container <name> [--executor single_threaded|multi_threaded] [--threads N]
+constexpr const char* kContainerHelp =
+    R"(usage: vantage container <name> [--executor single_threaded|multi_threaded] [--threads N]
 
 Runs an empty component container; load components into it with `vantage component load`.
 )";

@@ -14,7 +14,8 @@ typename S::Response call_service(CliNode& cli, const std::string& name,
                                   std::chrono::milliseconds timeout = std::chrono::seconds(10)) {
   auto client = cli.node().create_client<S>(name);
   if (!client->wait_for_service(timeout)) {
-    throw CommandError("service '" + name + "' is not available (is the node running on ROS_DOMAIN_ID " +
+    throw CommandError("service '" + name +
+                       "' is not available (is the node running on ROS_DOMAIN_ID " +
                        std::to_string(cli.context().domain_id()) + "?)");
   }
   auto future = client->async_send_request(request);
@@ -28,6 +29,8 @@ typename S::Response call_service(CliNode& cli, const std::string& name,
 }
 
 /// "/name" for "name" and "/name"; namespaces are kept.
-inline std::string absolute_name(const std::string& n) { return n.starts_with("/") ? n : "/" + n; }
+inline std::string absolute_name(const std::string& n) {
+  return n.starts_with("/") ? n : "/" + n;
+}
 
 }  // namespace vantage::cli

@@ -4,8 +4,6 @@
 // with it, so that the run's time and memory are the filter's, not those of the DDS framework
 // this tool loads.
 
-#include <unistd.h>
-
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
@@ -14,6 +12,7 @@
 #include <vector>
 
 #include "cli.hpp"
+#include <unistd.h>
 
 namespace vantage::cli {
 

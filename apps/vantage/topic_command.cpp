@@ -53,7 +53,8 @@ int list(const Args& args) {
     if (t.publishers.empty() && t.subscriptions.empty()) continue;
     if (args.flag("-t")) {
       std::string types;
-      for (const auto& ty : t.types) types += (types.empty() ? std::string() : std::string(", ")) + ty;
+      for (const auto& ty : t.types)
+        types += (types.empty() ? std::string() : std::string(", ")) + ty;
       std::printf("%s [%s]\n", t.name.c_str(), types.c_str());
     } else {
       std::printf("%s\n", t.name.c_str());
@@ -66,10 +67,12 @@ int info(const Args& args) {
   const std::string topic = args.positional(1, "topic name");
   CliNode cli("topic_info");
   const auto topics = topics_after(cli, args.number("--wait", 1.5));
-  auto it = std::find_if(topics.begin(), topics.end(), [&](const auto& t) { return t.name == topic; });
+  auto it =
+      std::find_if(topics.begin(), topics.end(), [&](const auto& t) { return t.name == topic; });
   if (it == topics.end()) throw CommandError("unknown topic '" + topic + "'");
   std::string types;
-  for (const auto& ty : it->types) types += (types.empty() ? std::string() : std::string(", ")) + ty;
+  for (const auto& ty : it->types)
+    types += (types.empty() ? std::string() : std::string(", ")) + ty;
   std::printf("Type: %s\nPublisher count: %zu\nSubscription count: %zu\n", types.c_str(),
               it->publishers.size(), it->subscriptions.size());
   return 0;
@@ -94,7 +97,8 @@ TopicType resolve_type(CliNode& cli, const std::string& topic, const Args& args)
     out.dds = std::string(ops->dds_type);
   }
   const double timeout = args.number("--timeout", 10.0);
-  const auto end = std::chrono::steady_clock::now() + std::chrono::milliseconds(static_cast<int>(timeout * 1000));
+  const auto end = std::chrono::steady_clock::now() +
+                   std::chrono::milliseconds(static_cast<int>(timeout * 1000));
   std::vector<QoS> publishers;
   while (true) {
     for (const auto& t : graph_topics(cli.context())) {
@@ -102,7 +106,8 @@ TopicType resolve_type(CliNode& cli, const std::string& topic, const Args& args)
       publishers = t.publishers;
       if (out.dds.empty()) {
         if (t.dds_types.size() > 1) {
-          throw CommandError("topic '" + topic + "' has publishers of several types; give the type");
+          throw CommandError("topic '" + topic +
+                             "' has publishers of several types; give the type");
         }
         out.dds = t.dds_types.front();
       }
@@ -151,10 +156,14 @@ int echo(const Args& args) {
   install_signal_shutdown(cli.context_ptr());
   const TopicType type = resolve_type(cli, topic, args);
   auto schema = idl::find_struct(type.dds);
-  if (!schema) throw CommandError("cannot decode '" + ros_type_name(type.dds) + "': " + schema.error().message);
+  if (!schema)
+    throw CommandError("cannot decode '" + ros_type_name(type.dds) +
+                       "': " + schema.error().message);
   idl::YamlOptions yaml;
   yaml.no_arrays = args.flag("--no-arr");
-  yaml.truncate_length = args.flag("--full-length") ? 0 : static_cast<std::size_t>(args.number("--truncate-length", 128));
+  yaml.truncate_length = args.flag("--full-length")
+                             ? 0
+                             : static_cast<std::size_t>(args.number("--truncate-length", 128));
   const long limit = args.flag("--once") ? 1 : static_cast<long>(args.number("-n", 0));
   std::atomic<long> printed{0};
   auto sub = create_generic_subscription(
@@ -207,12 +216,13 @@ int hz(const Args& args) {
       double var = 0;
       for (double d : dt) var += (d - mean) * (d - mean);
       const double sd = std::sqrt(var / static_cast<double>(dt.size()));
-      std::printf("average rate: %.3f\n\tmin: %.3fs max: %.3fs std dev: %.5fs window: %zu\n", 1.0 / mean,
-                  *std::min_element(dt.begin(), dt.end()), *std::max_element(dt.begin(), dt.end()),
-                  sd, dt.size() + 1);
+      std::printf("average rate: %.3f\n\tmin: %.3fs max: %.3fs std dev: %.5fs window: %zu\n",
+                  1.0 / mean, *std::min_element(dt.begin(), dt.end()),
+                  *std::max_element(dt.begin(), dt.end()), sd, dt.size() + 1);
     }
     std::fflush(stdout);
-    if (duration > 0 && std::chrono::steady_clock::now() - start >= std::chrono::duration<double>(duration)) {
+    if (duration > 0 &&
+        std::chrono::steady_clock::now() - start >= std::chrono::duration<double>(duration)) {
       break;
     }
   }
@@ -224,7 +234,8 @@ int pub(const Args& args) {
   const std::string ros_type = args.positional(2, "message type");
   const TypeOps* ops = find_message_type(ros_type);
   if (ops == nullptr) {
-    throw CommandError("unknown message type '" + ros_type + "' (types look like geometry_msgs/msg/Twist)");
+    throw CommandError("unknown message type '" + ros_type +
+                       "' (types look like geometry_msgs/msg/Twist)");
   }
   auto schema = idl::find_struct(ops->dds_type);
   if (!schema) throw CommandError(schema.error().message);
@@ -235,12 +246,16 @@ int pub(const Args& args) {
   if (!bytes) throw UsageError(bytes.error().message);
   QoS qos = QoS::default_qos();
   if (auto r = args.value("--qos-reliability")) {
-    if (*r == "best_effort") qos.best_effort();
-    else if (*r != "reliable") throw UsageError("--qos-reliability takes reliable or best_effort");
+    if (*r == "best_effort")
+      qos.best_effort();
+    else if (*r != "reliable")
+      throw UsageError("--qos-reliability takes reliable or best_effort");
   }
   if (auto d = args.value("--qos-durability")) {
-    if (*d == "transient_local") qos.transient_local();
-    else if (*d != "volatile") throw UsageError("--qos-durability takes volatile or transient_local");
+    if (*d == "transient_local")
+      qos.transient_local();
+    else if (*d != "volatile")
+      throw UsageError("--qos-durability takes volatile or transient_local");
   }
   const double rate = args.number("-r", 1.0);
   if (!(rate > 0)) throw UsageError("-r takes a rate in Hz above 0");
@@ -249,12 +264,15 @@ int pub(const Args& args) {
   install_signal_shutdown(cli.context_ptr());
   GenericPublisher publisher(cli.node(), topic, std::string(ops->dds_type), qos);
   // Like ros2 topic pub: wait a little for subscriptions so the first messages are not lost.
-  const auto wait_end = std::chrono::steady_clock::now() +
-                        std::chrono::milliseconds(static_cast<int>(args.number("--wait-matching", 2.0) * 1000));
-  while (publisher.subscription_count() == 0 && std::chrono::steady_clock::now() < wait_end && cli.context().ok()) {
+  const auto wait_end =
+      std::chrono::steady_clock::now() +
+      std::chrono::milliseconds(static_cast<int>(args.number("--wait-matching", 2.0) * 1000));
+  while (publisher.subscription_count() == 0 && std::chrono::steady_clock::now() < wait_end &&
+         cli.context().ok()) {
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
   }
-  const auto period = std::chrono::duration_cast<std::chrono::steady_clock::duration>(std::chrono::duration<double>(1.0 / rate));
+  const auto period = std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+      std::chrono::duration<double>(1.0 / rate));
   auto next = std::chrono::steady_clock::now();
   for (long n = 0; cli.context().ok() && (times == 0 || n < times); ++n) {
     if (!publisher.publish(*bytes)) throw CommandError("DDS refused the message");

@@ -245,7 +245,7 @@ PlannerResult<GoalDecision> FrontierGoalSelector::select(const PlanningRequest& 
     for (const Eigen::Vector2d& c : request.captures) {
       if (cand.status == CandidateStatus::kEligible && options_.revisit_radius > 0.0 &&
           (c - cand.position).norm() < options_.revisit_radius) {
-        cand.status = CandidateStatus::kBlacklisted;
+        cand.status = CandidateStatus::kLowGain;  // nothing more to see from there
       }
     }
     if (cand.status == CandidateStatus::kEligible && !std::isfinite(cand.travel)) {

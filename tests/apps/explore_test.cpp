@@ -8,34 +8,19 @@
 #include <gtest/gtest.h>
 #include <yaml-cpp/yaml.h>
 
+#include "tool_run.hpp"
+
 namespace {
 
 using ::testing::HasSubstr;
+using vantage::test::ToolRun;
 
-struct ToolRun {
-  int exit_code = -1;
-  std::string output;
-};
-
-// Runs the tool with `arguments` (already quoted for the shell), stdout and stderr together.
 ToolRun vantage(const std::string& arguments) {
-  const std::string command =
-      std::string(VANTAGE_BINARY_DIR) + "/bin/vantage " + arguments + " 2>&1";
-  ToolRun run;
-  FILE* pipe = ::popen(command.c_str(), "r");
-  if (pipe == nullptr) return run;
-  char buffer[4096];
-  while (std::fgets(buffer, sizeof buffer, pipe) != nullptr) run.output += buffer;
-  const int status = ::pclose(pipe);
-  run.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return run;
+  return vantage::test::run_vantage(arguments);
 }
 
 std::filesystem::path fresh_folder(const std::string& name) {
-  const auto path = std::filesystem::temp_directory_path() /
-                    ("vantage_explore_" + name + "_" + std::to_string(::getpid()));
-  std::filesystem::remove_all(path);
-  return path;
+  return vantage::test::fresh_folder("vantage_explore_" + name);
 }
 
 TEST(ExploreCommandTest, ShortMissionWritesTheRunFolder) {
@@ -56,7 +41,10 @@ TEST(ExploreCommandTest, ShortMissionWritesTheRunFolder) {
   ASSERT_GE(s["panoramas"].as<int>(), 1);
   EXPECT_EQ(s["captures"].size(), static_cast<std::size_t>(s["panoramas"].as<int>()));
   EXPECT_GT(s["path_length_m"].as<double>(), 1.0);
-  EXPECT_GT(s["explored_area_m2"].as<double>(), 20.0);
+  EXPECT_GT(s["explored_area_m2"].as<double>(), 8.0);  // what the camera saw of the corridor
+  ASSERT_GE(s["timeline"].size(), 7u);                   // every 10 s and at each capture
+  EXPECT_LE(s["timeline"][0]["time_s"].as<double>(), 10.0);
+  EXPECT_EQ(s["budget_s"].as<double>(), 75.0);
   EXPECT_EQ(s["collisions"].as<int>(), 0);
   EXPECT_EQ(s["objects_in_world"].as<int>(), 5);
   EXPECT_EQ(s["objects"].size(), 5u);

@@ -383,9 +383,9 @@ TEST(PanoramaScanTest, HorizonScanReadsTheNearestWallDistance) {
   EXPECT_FALSE(to_planar_scan(pano, o).has_value());
 }
 
-// A camera sees no depth beyond its range: a wide sector without readings between far walls
-// looked into open space and clears to range_max; a narrow one, or one next to a near wall
-// (too near to measure), stays unknown.
+// A camera sees no depth beyond its range: a wide sector without readings between far walls,
+// or one through which the floor was seen far, looked into open space and clears to
+// range_max; a narrow one, or one next to a near wall (too near to measure), stays unknown.
 TEST(PanoramaScanTest, WideRunsWithoutDepthBetweenFarReadingsAreOpenSpace) {
   auto projection = CylindricalProjection::from_fov(720, -0.2, 0.2);
   ASSERT_TRUE(projection);
@@ -399,6 +399,12 @@ TEST(PanoramaScanTest, WideRunsWithoutDepthBetweenFarReadingsAreOpenSpace) {
   p.depth.colRange(300, 301).setTo(0);
   p.depth.colRange(500, 540).setTo(0);
   p.depth.colRange(540, 545).setTo(900);
+  // An opening between near walls: no depth at the horizon, but the floor seen 3 m away.
+  p.depth.colRange(600, 640).setTo(0);
+  p.depth.colRange(640, 645).setTo(700);
+  for (int r = 0; r < projection->rows; ++r) {
+    if (std::atan(projection->height(r)) < -0.05) p.depth.row(r).colRange(600, 640).setTo(3000);
+  }
   PanoramaScanOptions o;
   o.columns_per_beam = 1;
   o.range_min = 0.8;
@@ -409,6 +415,7 @@ TEST(PanoramaScanTest, WideRunsWithoutDepthBetweenFarReadingsAreOpenSpace) {
   for (int c = 100; c < 140; ++c) EXPECT_TRUE(std::isinf(beam(c))) << c;
   EXPECT_TRUE(std::isnan(beam(300)));
   for (int c = 500; c < 540; ++c) EXPECT_TRUE(std::isnan(beam(c))) << c;
+  for (int c = 600; c < 640; ++c) EXPECT_TRUE(std::isinf(beam(c))) << c;
   EXPECT_NEAR(beam(50), 3.0, 1e-3);
   // Off: every gap stays unknown.
   o.no_return_min_width = 0.0;

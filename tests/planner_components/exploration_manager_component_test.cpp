@@ -191,7 +191,10 @@ TEST(ExplorationManagerNodeTest, FrontierMissionExploresBothRoomsAndStopsWithout
   ASSERT_TRUE(rig.run_mission(400.0)) << "mission not finished";
   expect_clean_mission(rig);
   const ExplorationStatus& status = *rig.last_status();
-  EXPECT_EQ(status.stop_reason(), "no_candidates") << status.detail();
+  // No frontier left, or only frontiers a panorama already looked at and could not resolve.
+  EXPECT_TRUE(status.stop_reason() == "no_candidates" ||
+              status.stop_reason() == "information_exhausted")
+      << status.stop_reason() << ": " << status.detail();
   EXPECT_GE(status.panoramas(), 2u);
   EXPECT_GT(status.distance_driven(), 1.0);
   // The first decision chose a goal; the last found no frontier left.

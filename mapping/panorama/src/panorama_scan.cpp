@@ -1,5 +1,6 @@
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <limits>
 #include <vector>
 
@@ -30,9 +31,12 @@ const options::Schema<PanoramaScanOptions>& PanoramaScanOptions::schema() {
 
 namespace {
 
-// Runs of NaN (no reading) beams, the scan read as a circle: a wide one whose readings on either
-// side are nearer range_max than range_min becomes +inf.
-void fill_open_space(PlanarScan& scan, const PanoramaScanOptions& options) {
+// Runs of NaN (no reading) beams, the scan read as a circle: a wide one becomes +inf when the
+// readings on either side of it are nearer range_max than range_min, or when its beams saw the
+// floor beyond the middle of the range (an opening onto space farther than the camera reaches:
+// a wall too near to measure would hide that floor). `floor_reach`: millimetres, per beam.
+void fill_open_space(PlanarScan& scan, const std::vector<std::uint16_t>& floor_reach,
+                     const PanoramaScanOptions& options) {
   if (!(options.no_return_min_width > 0.0)) return;
   std::vector<float>& r = scan.ranges;
   const int n = static_cast<int>(r.size());
@@ -57,8 +61,25 @@ void fill_open_space(PlanarScan& scan, const PanoramaScanOptions& options) {
     }
     int end = i;
     while (end < first_reading + n && std::isnan(at(end))) ++end;
-    if (end - i >= min_beams && far(at(i - 1)) && far(at(end))) {
-      for (int j = i; j < end; ++j) at(j) = std::numeric_limits<float>::infinity();
+    if (end - i >= min_beams) {
+      if (far(at(i - 1)) && far(at(end))) {
+        for (int j = i; j < end; ++j) at(j) = std::numeric_limits<float>::infinity();
+      } else {
+        // Beam by beam, where the floor was seen far (runs of them at least min_beams wide).
+        int open = 0;
+        for (int j = i; j <= end; ++j) {
+          const bool floor_far =
+              j < end && floor_reach[static_cast<std::size_t>(((j % n) + n) % n)] * 1e-3 > middle;
+          if (floor_far) {
+            ++open;
+            continue;
+          }
+          if (open >= min_beams) {
+            for (int q = j - open; q < j; ++q) at(q) = std::numeric_limits<float>::infinity();
+          }
+          open = 0;
+        }
+      }
     }
     i = end;
   }
@@ -87,10 +108,11 @@ Result<PlanarScan, PanoramaError> to_planar_scan(const Panorama& panorama,
     return fail(E::kInvalidOptions, "panorama scan: elevation_min {} exceeds elevation_max {}",
                 options.elevation_min, options.elevation_max);
   }
-  std::vector<int> rows;
+  std::vector<int> rows, floor_rows;
   for (int r = 0; r < proj.rows; ++r) {
     const double e = std::atan(proj.height(r));
     if (e >= options.elevation_min && e <= options.elevation_max) rows.push_back(r);
+    if (e < options.elevation_min) floor_rows.push_back(r);
   }
   if (rows.empty()) {
     return fail(E::kInvalidOptions,
@@ -110,6 +132,7 @@ Result<PlanarScan, PanoramaError> to_planar_scan(const Panorama& panorama,
   const auto lo = static_cast<std::uint16_t>(std::ceil(options.range_min * 1000.0));
   const double hi_mm = std::floor(options.range_max * 1000.0);
   const auto hi = static_cast<std::uint16_t>(std::min(hi_mm, 65535.0));
+  std::vector<std::uint16_t> floor_reach(static_cast<std::size_t>(beams), 0);
   for (int i = 0; i < beams; ++i) {
     std::uint16_t nearest = 0;
     bool beyond = false;
@@ -130,9 +153,19 @@ Result<PlanarScan, PanoramaError> to_planar_scan(const Panorama& panorama,
       range = static_cast<float>(nearest * 1e-3);
     } else if (beyond) {
       range = std::numeric_limits<float>::infinity();
+    } else {
+      // Nothing at the horizon: how far the rows below it (the floor) were seen.
+      std::uint16_t& reach = floor_reach[static_cast<std::size_t>(i)];
+      for (int j = i * k; j < (i + 1) * k; ++j) {
+        const int column = proj.columns - 1 - j;
+        for (const int r : floor_rows) {
+          const std::uint16_t mm = panorama.depth.at<std::uint16_t>(r, column);
+          if (mm >= lo && mm <= hi && mm > reach) reach = mm;
+        }
+      }
     }
   }
-  fill_open_space(scan, options);
+  fill_open_space(scan, floor_reach, options);
   return scan;
 }
 

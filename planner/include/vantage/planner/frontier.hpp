@@ -31,7 +31,8 @@ struct FrontierOptions {
   double view_distance = 0.0;
   /// Metres: a frontier whose goal lies this near a past capture was looked at from there and
   /// stayed unresolved (too near, occluded, out of the camera's reach): it is not chosen again
-  /// (status blacklisted). 0 = off.
+  /// (status low_gain: when only such frontiers are left, the outcome is
+  /// information_exhausted). 0 = off.
   double revisit_radius = 0.5;
   ExclusionOptions exclusion;
 

@@ -22,10 +22,12 @@ struct PanoramaScanOptions {
   double range_min = 0.45;  ///< metres (the seed's depth-scan limits)
   double range_max = 5.0;
   /// Radians. A depth camera measures nothing beyond its range (depth 0, as too near or a
-  /// black surface): a run of beams without reading at least this wide, whose neighbouring
-  /// readings lie nearer range_max than range_min, looked into open space and clears to
-  /// range_max (+inf); narrower runs, and runs next to near readings, stay unknown (NaN).
-  /// The seed's rule, with its 6 Xtion columns (0.54 degree); 0 = never.
+  /// black surface): a run of beams without reading at least this wide looked into open space
+  /// and clears to range_max (+inf) when its neighbouring readings lie nearer range_max than
+  /// range_min (the seed's rule, with its 6 Xtion columns: 0.54 degree), or, beam by beam,
+  /// where the rows below the horizon saw the floor farther than the middle of the range (an
+  /// opening between near walls: a wall too near to measure would hide that floor). Other
+  /// runs stay unknown (NaN). 0 = never.
   double no_return_min_width = 0.0095;
 
   /// Each option with its range, unit and description; to_planar_scan() checks the rest
