@@ -32,8 +32,8 @@ PlannerResult<void> CostmapOptions::validate() const {
   }
   if (free_threshold >= occupied_threshold) {
     return fail(PlannerError::kInvalidOptions,
-                "costmap: need free_threshold < occupied_threshold, got {} and {}",
-                free_threshold, occupied_threshold);
+                "costmap: need free_threshold < occupied_threshold, got {} and {}", free_threshold,
+                occupied_threshold);
   }
   if (!(inflation_radius >= robot_radius)) {
     return fail(PlannerError::kInvalidOptions,

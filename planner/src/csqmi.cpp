@@ -23,11 +23,13 @@ const options::Schema<CsqmiOptions>& CsqmiOptions::schema() {
   static const options::Schema<CsqmiOptions> s = [] {
     constexpr double inf = std::numeric_limits<double>::infinity();
     options::Schema<CsqmiOptions> o;
-    o.add("beams", &CsqmiOptions::beams, {1, 100000}, "", "Beams of a simulated panorama over 360 degrees")
+    o.add("beams", &CsqmiOptions::beams, {1, 100000}, "",
+          "Beams of a simulated panorama over 360 degrees")
         .add("min_range", &CsqmiOptions::min_range, {0.0, 100.0}, "m",
              "Nearer hits read as no return (depth camera)")
         .add("max_range", &CsqmiOptions::max_range, {0.05, 100.0}, "m", "Range of a simulated beam")
-        .add("sigma", &CsqmiOptions::sigma, {1e-4, 10.0}, "m", "Range noise std of the sensor model")
+        .add("sigma", &CsqmiOptions::sigma, {1e-4, 10.0}, "m",
+             "Range noise std of the sensor model")
         .add("window_sigmas", &CsqmiOptions::window_sigmas, {1.0, 50.0}, "sqrt(2) sigma",
              "Half-width of the Gaussian window of the double sums")
         .add("independent_beams_only", &CsqmiOptions::independent_beams_only,
@@ -35,8 +37,9 @@ const options::Schema<CsqmiOptions>& CsqmiOptions::schema() {
         .add("independence_threshold", &CsqmiOptions::independence_threshold,
              {.min = 0.0, .max = 1.0, .min_exclusive = true}, "",
              "Beams overlapping an accepted beam more than this are skipped")
-        .add("beam_cutoff", &CsqmiOptions::beam_cutoff, {.min = 0.0, .max = 1e-3, .max_exclusive = true},
-             "", "Probability and weight below which a beam ends (0 = walk the whole range)")
+        .add("beam_cutoff", &CsqmiOptions::beam_cutoff,
+             {.min = 0.0, .max = 1e-3, .max_exclusive = true}, "",
+             "Probability and weight below which a beam ends (0 = walk the whole range)")
         .add("free_log_odds", &CsqmiOptions::free_log_odds,
              {.min = -inf, .max = 0.0, .max_exclusive = true}, "log-odds",
              "Bins at or below this read as certainly free")
@@ -49,7 +52,8 @@ const options::Schema<CsqmiOptions>& CsqmiOptions::schema() {
 }
 
 PlannerResult<void> CsqmiOptions::validate() const {
-  if (auto e = schema().check_fields(*this)) return fail(PlannerError::kInvalidOptions, "csqmi.{}", *e);
+  if (auto e = schema().check_fields(*this))
+    return fail(PlannerError::kInvalidOptions, "csqmi.{}", *e);
   if (!(min_range < max_range)) {
     return fail(PlannerError::kInvalidOptions,
                 "csqmi.min_range must be in [0, max_range = {}), got {}", max_range, min_range);

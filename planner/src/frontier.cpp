@@ -23,9 +23,7 @@ const options::Schema<FrontierOptions>& FrontierOptions::schema() {
         .add("obstacle_inflation", &FrontierOptions::obstacle_inflation, {0.0, 10.0}, "m",
              "Distance the frontier search keeps from occupied cells")
         .add("min_frontier_length", &FrontierOptions::min_frontier_length, {0.0, 1000.0}, "m",
-             "Shorter frontiers are dropped")
-        .add("revisit_radius", &FrontierOptions::revisit_radius, {0.0, 100.0}, "m",
-             "A frontier whose goal lies this near a past capture is not chosen again; 0 = off");
+             "Shorter frontiers are dropped");
     return o;
   }();
   return s;
@@ -39,9 +37,11 @@ PlannerResult<void> FrontierOptions::validate() const {
                 "frontier: need 0 <= free_threshold < occupied_threshold <= 100, got {} and {}",
                 free_threshold, occupied_threshold);
   }
-  if (!(view_distance >= 0.0 && view_distance <= 20.0)) {
-    return fail(PlannerError::kInvalidOptions, "frontier: view_distance must be in [0, 20] m, got {}",
-                view_distance);
+  if (!(view_distance >= 0.0 && view_distance <= 20.0 && clearance >= 0.0 && clearance <= 5.0)) {
+    return fail(PlannerError::kInvalidOptions,
+                "frontier: view_distance must be in [0, 20] m and clearance in [0, 5] m, got {} "
+                "and {}",
+                view_distance, clearance);
   }
   return exclusion.validate();
 }
@@ -164,9 +164,12 @@ Search wavefront(const grid::OccupancyGrid& map, const Classified& c,
   }
   // Goals: the reached cell nearest each centroid (the centroid of a curved frontier can lie in
   // unknown or occupied space), at least view_distance from it when such a cell is in reach.
-  const int window =
-      static_cast<int>(std::ceil((1.5 + options.view_distance) / g.resolution));
+  const int window = static_cast<int>(std::ceil((1.5 + options.view_distance) / g.resolution));
   const double min_d2 = options.view_distance * options.view_distance;
+  // Pixels (padded grid) from each free cell to the nearest cell not known free.
+  cv::Mat room;
+  cv::distanceTransform(c.free, room, cv::DIST_L2, cv::DIST_MASK_PRECISE);
+  const auto clearance_px = static_cast<float>(options.clearance / g.resolution);
   for (Frontier& f : out.frontiers) {
     const grid::CellIndex cc = g.cell_at(f.centroid);
     double best = std::numeric_limits<double>::infinity();
@@ -177,6 +180,7 @@ Search wavefront(const grid::OccupancyGrid& map, const Classified& c,
         const grid::CellIndex q{cc.x + dx, cc.y + dy};
         if (!g.contains(q)) continue;
         if ((state[static_cast<std::size_t>((q.y + 1) * pw + q.x + 1)] & kReached) == 0) continue;
+        if (room.at<float>(q.y + 1, q.x + 1) < clearance_px) continue;
         const double d = (g.center(q) - f.centroid).squaredNorm();
         if (d >= min_d2 && d < best) {
           best = d;
@@ -242,12 +246,6 @@ PlannerResult<GoalDecision> FrontierGoalSelector::select(const PlanningRequest& 
     cand.score = std::isfinite(cand.travel) ? -cand.travel : -std::numeric_limits<double>::max();
     cand.group = static_cast<int>(i);
     cand.status = exclusion_status(request, cand.position, options_.exclusion);
-    for (const Eigen::Vector2d& c : request.captures) {
-      if (cand.status == CandidateStatus::kEligible && options_.revisit_radius > 0.0 &&
-          (c - cand.position).norm() < options_.revisit_radius) {
-        cand.status = CandidateStatus::kLowGain;  // nothing more to see from there
-      }
-    }
     if (cand.status == CandidateStatus::kEligible && !std::isfinite(cand.travel)) {
       cand.status = CandidateStatus::kUnreachable;
     }

@@ -46,7 +46,10 @@ const options::Schema<ExclusionOptions>& ExclusionOptions::schema() {
     o.add("goal_separation", &ExclusionOptions::goal_separation, {0.0, 100.0}, "m",
           "Distance a goal keeps from another robot's goal")
         .add("blacklist_radius", &ExclusionOptions::blacklist_radius, {0.0, 100.0}, "m",
-             "Distance a goal keeps from unreachable goals");
+             "Distance a goal keeps from unreachable goals")
+        .add("revisit_radius", &ExclusionOptions::revisit_radius, {0.0, 100.0}, "m",
+             "Distance a goal keeps from past captures (what one did not see, a second one "
+             "there will not); 0 = off");
     return o;
   }();
   return s;
@@ -64,6 +67,9 @@ CandidateStatus exclusion_status(const PlanningRequest& request, const Eigen::Ve
   }
   for (const Eigen::Vector2d& r : request.reserved) {
     if ((r - position).norm() < options.goal_separation) return CandidateStatus::kReserved;
+  }
+  for (const Eigen::Vector2d& c : request.captures) {
+    if ((c - position).norm() < options.revisit_radius) return CandidateStatus::kLowGain;
   }
   return CandidateStatus::kEligible;
 }

@@ -33,7 +33,8 @@ const options::Schema<SampledViewOptions>& SampledViewOptions::schema() {
              "Candidate viewpoints per planning step")
         .add("seed", &SampledViewOptions::seed, {0, std::numeric_limits<std::int64_t>::max()}, "",
              "Seed of the candidate sampler")
-        .add("headings", &SampledViewOptions::headings, {1, 360}, "", "Headings tried per candidate")
+        .add("headings", &SampledViewOptions::headings, {1, 360}, "",
+             "Headings tried per candidate")
         .add("c1", &SampledViewOptions::c1, {0.0, 100.0}, "1/m", "Weight of the distance in S(p)")
         .add("c2", &SampledViewOptions::c2, {0.0, 100.0}, "1/rad", "Weight of the turn in S(p)")
         .add("min_gain", &SampledViewOptions::min_gain, {0.0, 1e6}, "gain units",
@@ -44,7 +45,8 @@ const options::Schema<SampledViewOptions>& SampledViewOptions::schema() {
 }
 
 PlannerResult<void> SampledViewOptions::validate() const {
-  if (auto e = schema().check_fields(*this)) return fail(PlannerError::kInvalidOptions, "nbv.{}", *e);
+  if (auto e = schema().check_fields(*this))
+    return fail(PlannerError::kInvalidOptions, "nbv.{}", *e);
   if (free_threshold >= occupied_threshold) {
     return fail(PlannerError::kInvalidOptions,
                 "nbv: need 0 <= free_threshold < occupied_threshold <= 100, got {} and {}",

@@ -55,8 +55,7 @@ const options::Schema<FollowerOptions>& FollowerOptions::schema() {
              "Distance reversed by a recovery")
         .add("backoff_speed", &F::backoff_speed, {0.01, 2.0}, "m/s",
              "Reversing speed of a recovery")
-        .add("max_recoveries", &F::max_recoveries, {0, 100}, "",
-             "Recoveries before the goal fails")
+        .add("max_recoveries", &F::max_recoveries, {0, 100}, "", "Recoveries before the goal fails")
         .add("progress_distance", &F::progress_distance, {0.01, 100.0}, "m",
              "Distance the robot must gain towards the goal ...")
         .add("progress_timeout", &F::progress_timeout, {0.1, 3600.0}, "s",

@@ -114,6 +114,7 @@ void add_builtin_goal_selectors(GoalSelectorFactory& factory) {
          const PlannerCommon& common) -> PlannerResult<std::unique_ptr<GoalSelector>> {
         o.exclusion = common.exclusion;
         o.view_distance = common.camera.depth_min;
+        o.clearance = common.clearance;
         auto s = FrontierGoalSelector::create(o);
         if (!s) return std::unexpected(s.error());
         return std::unique_ptr<GoalSelector>(std::move(*s));

@@ -57,7 +57,7 @@ TEST(EvalCommandTest, TinyGridWritesResultsTableAndPlotsAndResumes) {
   ASSERT_EQ(run.exit_code, 0) << run.output;
   RecordProperty("wall_time_s", std::to_string(seconds));
   EXPECT_THAT(run.output, HasSubstr("2 missions, 2 to run"));
-  EXPECT_THAT(run.output, HasSubstr("ok perch_office_csqmi_t1_b8_s1"));  // plain lines: a pipe
+  EXPECT_THAT(run.output, HasSubstr("ok perch_office_csqmi_t1_b4_s1"));  // plain lines: a pipe
   EXPECT_THAT(run.output, HasSubstr("csqmi - frontier objects found"));
 
   const auto csv = lines(read(out / "results.csv"));
@@ -65,22 +65,22 @@ TEST(EvalCommandTest, TinyGridWritesResultsTableAndPlotsAndResumes) {
   EXPECT_TRUE(csv[0].starts_with("name,status,world,trial,planner,bins,seed,detector,panoramas"));
   EXPECT_THAT(csv[0], HasSubstr(",objects_detected_iou,"));
   EXPECT_THAT(csv[0], HasSubstr(",detections_per_m,failure,log"));
-  EXPECT_TRUE(csv[1].starts_with("perch_office_csqmi_t1_b8_s1,ok,perch_office,1,csqmi,8,1,"));
-  EXPECT_TRUE(csv[2].starts_with("perch_office_frontier_t1_b8_s1,ok,perch_office,1,frontier,8,1,"));
+  EXPECT_TRUE(csv[1].starts_with("perch_office_csqmi_t1_b4_s1,ok,perch_office,1,csqmi,4,1,"));
+  EXPECT_TRUE(csv[2].starts_with("perch_office_frontier_t1_b4_s1,ok,perch_office,1,frontier,4,1,"));
 
   const std::string table = read(out / "table.md");
   EXPECT_THAT(table, HasSubstr("2 missions: 2 finished, 0 failed."));
   EXPECT_THAT(table, HasSubstr("CSQMI 8, 9, 8, 8; frontier 5, 6, 6, 6"));
   EXPECT_THAT(table, HasSubstr("| 1 | CSQMI / csqmi | 8 |"));
   EXPECT_THAT(table, HasSubstr("### csqmi vs frontier"));
-  EXPECT_THAT(table, HasSubstr("| perch_office | 8 | 1 | lenient | 1 |"));
+  EXPECT_THAT(table, HasSubstr("| perch_office | 4 | 1 | lenient | 1 |"));
 
   for (const char* plot : {"objects_by_trial", "panoramas_by_trial", "objects_vs_distance",
                            "objects_vs_time", "panoramas_vs_time", "area_vs_time"}) {
     const auto file = out / "plots" / (std::string("perch_office_") + plot + ".png");
     EXPECT_TRUE(is_png(file)) << file;
   }
-  for (const char* name : {"perch_office_csqmi_t1_b8_s1", "perch_office_frontier_t1_b8_s1"}) {
+  for (const char* name : {"perch_office_csqmi_t1_b4_s1", "perch_office_frontier_t1_b4_s1"}) {
     const auto folder = out / "runs" / name;
     EXPECT_TRUE(std::filesystem::exists(folder / "log.txt")) << name;
     const YAML::Node s = YAML::LoadFile((folder / "summary.json").string());
@@ -102,14 +102,14 @@ TEST(EvalCommandTest, FailedMissionIsReportedWithItsLogAndTheEvalGoesOn) {
       "-p slam.no_such_parameter:=1 --out " +
       out.string());
   EXPECT_EQ(run.exit_code, 1) << run.output;
-  const std::string log = (out / "runs" / "perch_office_frontier_t1_b8_s1" / "log.txt").string();
-  EXPECT_THAT(run.output, HasSubstr("FAILED perch_office_frontier_t1_b8_s1"));
+  const std::string log = (out / "runs" / "perch_office_frontier_t1_b4_s1" / "log.txt").string();
+  EXPECT_THAT(run.output, HasSubstr("FAILED perch_office_frontier_t1_b4_s1"));
   EXPECT_THAT(run.output, HasSubstr("log: " + log));
-  EXPECT_THAT(run.output, HasSubstr("FAILED perch_office_frontier_t2_b8_s1"));
+  EXPECT_THAT(run.output, HasSubstr("FAILED perch_office_frontier_t2_b4_s1"));
   EXPECT_THAT(read(log), HasSubstr("no_such_parameter"));
   const auto csv = lines(read(out / "results.csv"));
   ASSERT_EQ(csv.size(), 3u);
-  EXPECT_TRUE(csv[1].starts_with("perch_office_frontier_t1_b8_s1,failed,perch_office,1,frontier"));
+  EXPECT_TRUE(csv[1].starts_with("perch_office_frontier_t1_b4_s1,failed,perch_office,1,frontier"));
   EXPECT_THAT(read(out / "table.md"), HasSubstr("## Failed missions"));
   std::filesystem::remove_all(out);
 }

@@ -120,9 +120,10 @@ TEST(CsqmiSelectorTest, BlacklistedGoalsAreAvoided) {
 TEST(CsqmiSelectorTest, TravelWeightTradesInformationForDistance) {
   const WestMapped scene;
   const PlanningRequest r = scene.request({0.8, 3.0, 0.0});
-  CsqmiSelectorOptions near;
+  CsqmiSelectorOptions far, near;
+  far.score = near.score = "information";
   near.travel_weight = 3.0;
-  auto far_goal = csqmi()->select(r);
+  auto far_goal = csqmi(far)->select(r);
   auto near_goal = csqmi(near)->select(r);
   ASSERT_TRUE(far_goal.has_value() && near_goal.has_value());
   ASSERT_TRUE(far_goal->goal && near_goal->goal);
@@ -135,14 +136,33 @@ TEST(CsqmiSelectorTest, TravelWeightTradesInformationForDistance) {
   }
 }
 
+// The default score: bits per second of mission time, a capture plus the travel to it.
+TEST(CsqmiSelectorTest, RateScoreIsInformationPerSecondOfCaptureAndTravel) {
+  const WestMapped scene;
+  CsqmiSelectorOptions o;
+  o.capture_time = 30.0;
+  o.travel_speed = 0.25;
+  auto d = csqmi(o)->select(scene.request({0.8, 3.0, 0.0}));
+  ASSERT_TRUE(d.has_value() && d->goal);
+  for (const auto& c : d->candidates) {
+    if (c.status == CandidateStatus::kEligible) {
+      EXPECT_NEAR(c.score, c.gain / (30.0 + c.travel / 0.25), 1e-9);
+    }
+  }
+  CsqmiSelectorOptions no_capture_time = o;
+  no_capture_time.capture_time = 0.0;
+  EXPECT_FALSE(CsqmiGoalSelector::create(no_capture_time).has_value());
+}
+
 TEST(CsqmiSelectorTest, CoarseToFineFindsTheSegmentMaxima) {
   // Against every skeleton cell evaluated: the search finds the exhaustive per-segment maximum
   // or a local maximum close to it in value.
   const WestMapped scene;
-  CsqmiSelectorOptions every;
+  CsqmiSelectorOptions every, coarse;
   every.candidate_spacing = 0.0;
+  every.exclusion.revisit_radius = coarse.exclusion.revisit_radius = 0.0;
   auto exhaustive = csqmi(every)->select(scene.request());
-  auto fast = csqmi()->select(scene.request());
+  auto fast = csqmi(coarse)->select(scene.request());
   ASSERT_TRUE(exhaustive.has_value() && fast.has_value());
   ASSERT_TRUE(exhaustive->goal && fast->goal);
   EXPECT_GE(fast->goal->gain, 0.9 * exhaustive->goal->gain);

@@ -212,4 +212,19 @@ inline grid::OccupancyGrid two_rooms() {
   return map;
 }
 
+/// An office, 16 x 8 m at 0.05 m: a corridor along the middle (y in [3.5, 4.5] m) with four
+/// rooms of 3.5 x 3 m on each side, each behind a 1 m door in the middle of its corridor wall.
+inline grid::OccupancyGrid office_rooms() {
+  auto map = blank_map(320, 160, grid::kOccupied);
+  fill_rect(map, 5, 70, 314, 89, grid::kFree);  // the corridor
+  for (int room = 0; room < 4; ++room) {
+    const int x0 = 5 + room * 80, x1 = x0 + 69, door = x0 + 25;
+    fill_rect(map, x0, 5, x1, 64, grid::kFree);            // south room
+    fill_rect(map, door, 65, door + 19, 69, grid::kFree);  // its door
+    fill_rect(map, x0, 95, x1, 154, grid::kFree);          // north room
+    fill_rect(map, door, 90, door + 19, 94, grid::kFree);  // its door
+  }
+  return map;
+}
+
 }  // namespace vantage::planner::testing

@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <memory>
 #include <optional>
 #include <string>
@@ -150,6 +151,10 @@ double known_fraction(const nav_msgs::msg::OccupancyGrid& msg, double x0, double
   return total > 0 ? static_cast<double>(known) / total : 0.0;
 }
 
+/// Driving the corridor once and into each room and back is about 0.5 m per square metre seen;
+/// going back and forth along it doubles that.
+constexpr double kMaxMetresPerSquareMetre = 0.8;
+
 /// What every finished mission shows: the latched status names the stop, each decision was
 /// published, the robot never collided, and the navigator never drove during a capture.
 void expect_clean_mission(const MissionRig& rig) {
@@ -235,6 +240,52 @@ TEST(ExplorationManagerNodeTest, CsqmiMissionCapturesAtDistinctPlacesUntilTheBud
   EXPECT_GT(first.candidates().front().information(), 0.0);
   EXPECT_NEAR(first.candidates().front().x(), first.goal().position().x(), 1e-9);
 }
+
+// An office of eight rooms off a corridor: each planner sees all of it and stops by itself,
+// driving the corridor once rather than back and forth (metres driven per square metre seen),
+// and never capturing twice at one place.
+class OfficeMissionTest : public ::testing::TestWithParam<const char*> {};
+
+TEST_P(OfficeMissionTest, CoversTheOfficeAndStopsByItselfWithoutDrivingBackAndForth) {
+  const grid::OccupancyGrid world = testing::office_rooms();
+  MissionRig rig(world, Pose2{1.0, 4.0, 0.0}, {param("planner", GetParam())});
+  ASSERT_TRUE(rig.loaded());
+  ASSERT_TRUE(rig.run_mission(3000.0)) << "mission not finished";
+  expect_clean_mission(rig);
+  const ExplorationStatus& status = *rig.last_status();
+  EXPECT_TRUE(status.stop_reason() == "information_exhausted" ||
+              status.stop_reason() == "no_candidates")
+      << status.stop_reason() << ": " << status.detail();
+  ASSERT_NE(rig.last_flat(), nullptr);
+  double seen_m2 = 0.0;
+  for (int room = 0; room < 4; ++room) {
+    const double x0 = 0.25 + 4.0 * room;
+    for (const double y0 : {0.25, 4.75}) {
+      EXPECT_GT(known_fraction(*rig.last_flat(), x0 + 0.1, y0 + 0.1, x0 + 3.4, y0 + 2.9), 0.8)
+          << "room at (" << x0 << ", " << y0 << ")";
+    }
+  }
+  auto flat = convert::from_message(*rig.last_flat());
+  ASSERT_TRUE(flat.has_value());
+  for (const std::int8_t v : flat->cells) {
+    if (v >= 0) seen_m2 += flat->geometry.resolution * flat->geometry.resolution;
+  }
+  const double metres_per_m2 = status.distance_driven() / seen_m2;
+  std::printf("%s: %u panoramas, %.1f m driven, %.1f m2 seen, %.2f m per m2, stop %s\n", GetParam(),
+              status.panoramas(), status.distance_driven(), seen_m2, metres_per_m2,
+              status.stop_reason().c_str());
+  EXPECT_LT(metres_per_m2, kMaxMetresPerSquareMetre);
+  for (std::size_t a = 0; a < status.captures().size(); ++a) {
+    for (std::size_t b = a + 1; b < status.captures().size(); ++b) {
+      const Pose2 pa = convert::to_pose2(status.captures()[a]);
+      const Pose2 pb = convert::to_pose2(status.captures()[b]);
+      EXPECT_GT(std::hypot(pa.x - pb.x, pa.y - pb.y), 0.3) << a << " and " << b;
+    }
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Planners, OfficeMissionTest, ::testing::Values("csqmi", "frontier"),
+                         [](const auto& info) { return std::string(info.param); });
 
 TEST(ExplorationManagerNodeTest, NbvLinesMissionDrivesToASampledView) {
   MissionRig rig(testing::two_rooms(), Pose2{2.0, 3.0, 0.0},

@@ -35,7 +35,7 @@ struct CsqmiSelectorOptions {
   PartitionOptions partition;
   ExclusionOptions exclusion;
   double candidate_spacing = 0.25;  ///< metres along a segment between first-pass evaluations
-  double min_information = 1.0;     ///< bits; below this a goal is not worth a panorama
+  double min_information = 20.0;    ///< bits; below this a goal is not worth a panorama
   double travel_weight = 0.0;       ///< 1/m in the score's exp(-travel_weight * travel)
   std::string score = "rate";       ///< "rate" or "information" (see the header comment)
   double capture_time = 30.0;       ///< seconds a panorama takes (set from the manager's)

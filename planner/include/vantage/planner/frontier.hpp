@@ -29,11 +29,9 @@ struct FrontierOptions {
   /// Metres: the goal is the reached cell nearest the frontier's centroid that is at least this
   /// far from it (a depth camera sees nothing nearer than its depth_min); 0 = the nearest.
   double view_distance = 0.0;
-  /// Metres: a frontier whose goal lies this near a past capture was looked at from there and
-  /// stayed unresolved (too near, occluded, out of the camera's reach): it is not chosen again
-  /// (status low_gain: when only such frontiers are left, the outcome is
-  /// information_exhausted). 0 = off.
-  double revisit_radius = 0.5;
+  /// Metres the goal keeps from every cell not known free (the robot's radius: a wall the
+  /// camera was too near to see is not in the map). Set from PlannerCommon.
+  double clearance = 0.0;
   ExclusionOptions exclusion;
 
   PlannerResult<void> validate() const;

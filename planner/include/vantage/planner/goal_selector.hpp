@@ -89,14 +89,18 @@ class GoalSelector {
 struct ExclusionOptions {
   double goal_separation = 0.5;   ///< metres from another robot's goal (the seed's pan_goal_tol)
   double blacklist_radius = 0.5;  ///< metres from a blacklisted goal
+  /// Metres from a past capture: a panorama taken there already saw what can be seen from
+  /// there (what it did not resolve, too near or hidden, another one there will not either).
+  /// 0 = off.
+  double revisit_radius = 0.5;
 
   PlannerResult<void> validate() const;
   /// Names, ranges, units and descriptions of the options above (parameters of a planner).
   static const options::Schema<ExclusionOptions>& schema();
 };
 
-/// kReserved / kBlacklisted when `position` is too near one of the request's goals, else
-/// kEligible.
+/// kBlacklisted / kReserved when `position` is too near one of the request's blacklisted or
+/// reserved goals, kLowGain when it is within revisit_radius of a past capture, else kEligible.
 CandidateStatus exclusion_status(const PlanningRequest& request, const Eigen::Vector2d& position,
                                  const ExclusionOptions& options);
 
