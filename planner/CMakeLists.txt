@@ -14,6 +14,7 @@ vantage_library(planner
     src/csqmi_selector.cpp
     src/frontier.cpp
     src/nbv_lines.cpp
+    src/teleop.cpp
     src/planners.cpp
     src/costmap.cpp
     src/global_planner.cpp

@@ -6,6 +6,7 @@
 #include <optional>
 
 #include <fmt/format.h>
+#include <yaml-cpp/yaml.h>
 
 #include <vantage/container.hpp>
 #include <vantage/convert/geometry.hpp>
@@ -44,7 +45,8 @@ map.pgm/.yaml, the panoramas, the 3D map map.ot).
 
   --world NAME|PATH     a world of config/worlds or a world folder (perch_office)
   --trial N             the world's object placement (1)
-  --planner NAME        csqmi, frontier, nbv_lines, nbv_labels or nbv_combined (csqmi)
+  --planner NAME        csqmi, frontier, teleop (a route over the world's own map),
+                        nbv_lines, nbv_labels or nbv_combined (csqmi)
   --bins N              angular bins of the angle grid, 1 = a plain grid (4, as the seed)
   --detector NAME       sim, saliency or dnn (sim)
   --seed N              seed of the simulator, SLAM and the detector (1)
@@ -344,6 +346,22 @@ int explore_command(const std::vector<std::string>& argv) {
        given("--detector")},
   };
   for (const auto& setting : settings) apply(*composition, setting);
+  // Teleoperation follows a route over the building's own map: the world's.
+  if (s.planner == "teleop") {
+    auto folder = sim::find_world(s.world, config_dir() / "worlds");
+    if (!folder) throw UsageError("--world " + s.world + ": " + folder.error().message);
+    std::filesystem::path map = *folder / "map.yaml";
+    if (std::filesystem::exists(*folder / "world.yaml")) {
+      try {
+        const YAML::Node world = YAML::LoadFile((*folder / "world.yaml").string());
+        if (world["map"]) map = *folder / world["map"].as<std::string>();
+      } catch (const YAML::Exception& e) {
+        throw CommandError((*folder / "world.yaml").string() + ": " + e.what());
+      }
+    }
+    apply(*composition, {"vantage::planner::ExplorationManagerNode", "teleop.world_map",
+                         ParameterValue(map.string()), given("--planner teleop")});
+  }
   for (const auto& p : args.values("-p")) apply_node_parameter(*composition, p);
   composition->global_parameters.push_back(
       {"output_directory", ParameterValue(output_directory), given("--out")});

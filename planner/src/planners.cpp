@@ -119,6 +119,19 @@ void add_builtin_goal_selectors(GoalSelectorFactory& factory) {
         if (!s) return std::unexpected(s.error());
         return std::unique_ptr<GoalSelector>(std::move(*s));
       }));
+  factory.add(GoalSelectorPlugin::of<TeleopOptions>(
+      "teleop",
+      "A route over the whole building's map (the seed's teleoperation): the nearest unvisited "
+      "waypoint, a panorama at each",
+      TeleopOptions::schema(),
+      [](TeleopOptions o,
+         const PlannerCommon& common) -> PlannerResult<std::unique_ptr<GoalSelector>> {
+        o.exclusion = common.exclusion;
+        o.skeleton.clearance = common.clearance;
+        auto s = TeleopGoalSelector::create(o);
+        if (!s) return std::unexpected(s.error());
+        return std::unique_ptr<GoalSelector>(std::move(*s));
+      }));
   factory.add(GoalSelectorPlugin::of<NbvLinesOptions>(
       "nbv_lines", "Sampled views scored by the gaps between assumed wall lines they see",
       NbvLinesOptions::schema(), [](NbvLinesOptions o, const PlannerCommon& common) {

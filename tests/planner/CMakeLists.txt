@@ -7,6 +7,7 @@ vantage_test(vantage_planner_test
     goal_selection_test.cpp
     frontier_test.cpp
     nbv_lines_test.cpp
+    teleop_test.cpp
     navigation_test.cpp
     exploration_manager_test.cpp
   LIBS vantage::planner vantage::grid opencv_core opencv_imgproc opencv_ximgproc)

@@ -237,8 +237,9 @@ TEST(FinishDecisionTest, OrdersMarksAndExplains) {
 TEST(GoalSelectorFactoryTest, MakesTheBuiltinsByNameAndTakesNewOnes) {
   GoalSelectorFactory factory = builtin_goal_selectors();
   const auto names = factory.names();
-  EXPECT_EQ(names, (std::vector<std::string>{"csqmi", "frontier", "nbv_lines"}));
+  EXPECT_EQ(names, (std::vector<std::string>{"csqmi", "frontier", "teleop", "nbv_lines"}));
   for (const auto& name : names) {
+    if (name == "teleop") continue;  // needs the building's map (TeleopTest)
     auto s = factory.make(name, {});
     ASSERT_TRUE(s.has_value()) << name << ": " << s.error().message;
     EXPECT_EQ((*s)->name(), name);

@@ -22,6 +22,7 @@
 #include <vantage/planner/frontier.hpp>
 #include <vantage/planner/goal_selector.hpp>
 #include <vantage/planner/nbv_lines.hpp>
+#include <vantage/planner/teleop.hpp>
 
 namespace vantage::planner {
 
@@ -105,7 +106,7 @@ class GoalSelectorFactory {
   std::vector<GoalSelectorPlugin> plugins_;
 };
 
-/// csqmi, frontier and nbv_lines.
+/// csqmi, frontier, teleop and nbv_lines.
 void add_builtin_goal_selectors(GoalSelectorFactory& factory);
 /// A factory holding csqmi, frontier and nbv_lines.
 GoalSelectorFactory builtin_goal_selectors();

@@ -1,0 +1,108 @@
+#include <cmath>
+#include <filesystem>
+#include <limits>
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <vantage/planner/planners.hpp>
+#include <vantage/planner/teleop.hpp>
+
+#include "test_worlds.hpp"
+
+namespace vantage::planner {
+namespace {
+
+using ::testing::HasSubstr;
+using testing::two_rooms;
+
+std::unique_ptr<TeleopGoalSelector> teleop(const grid::OccupancyGrid& map, double spacing = 2.0) {
+  TeleopOptions o;
+  o.spacing = spacing;
+  auto s = TeleopGoalSelector::create(o, map);
+  EXPECT_TRUE(s.has_value()) << s.error().message;
+  return std::move(*s);
+}
+
+TEST(TeleopTest, RouteCoversTheSkeletonOfTheBuildingsMap) {
+  const grid::OccupancyGrid map = two_rooms();
+  auto builder = SkeletonBuilder::create({});
+  ASSERT_TRUE(builder.has_value());
+  const Skeleton skeleton = builder->build(map, {2.0, 3.0});
+  ASSERT_FALSE(skeleton.cells.empty());
+  const std::vector<Eigen::Vector2d> route = route_waypoints(skeleton, 2.0);
+  ASSERT_GE(route.size(), 3u);
+  for (std::size_t a = 0; a < route.size(); ++a) {
+    for (std::size_t b = a + 1; b < route.size(); ++b) {
+      EXPECT_GE((route[a] - route[b]).norm(), 2.0 - 1e-9);
+    }
+  }
+  bool both_rooms[2] = {false, false};
+  for (const auto& w : route) both_rooms[w.x() < 5.0 ? 0 : 1] = true;
+  EXPECT_TRUE(both_rooms[0] && both_rooms[1]);
+  for (const grid::CellIndex& c : skeleton.cells) {
+    double nearest = std::numeric_limits<double>::infinity();
+    for (const auto& w : route) nearest = std::min(nearest, (w - map.geometry.center(c)).norm());
+    EXPECT_LT(nearest, 2.0) << "skeleton cell (" << c.x << ", " << c.y << ")";
+  }
+}
+
+// Driven as the exploration loop drives it: go to the goal, capture there, decide again.
+TEST(TeleopTest, VisitsTheNearestUnvisitedWaypointUntilTheRouteIsComplete) {
+  const grid::OccupancyGrid map = two_rooms();
+  auto selector = teleop(map);
+  PlanningRequest r;
+  r.map = &map;  // what the robot has seen does not matter to the route
+  r.robot = {2.0, 3.0, 0.0};
+  std::vector<Eigen::Vector2d> captures = {{2.0, 3.0}};
+  for (int step = 0; step < 100; ++step) {
+    r.captures = captures;
+    auto d = selector->select(r);
+    ASSERT_TRUE(d.has_value()) << d.error().message;
+    if (d->outcome != SelectionOutcome::kGoal) {
+      EXPECT_EQ(d->outcome, SelectionOutcome::kInformationExhausted);
+      EXPECT_THAT(d->reason, HasSubstr("route complete"));
+      break;
+    }
+    for (const Candidate& c : d->candidates) {
+      if (c.status == CandidateStatus::kEligible) {
+        EXPECT_LE(d->goal->travel, c.travel);
+      }
+    }
+    r.robot = {d->goal->position.x(), d->goal->position.y(), d->goal->yaw};
+    captures.push_back(d->goal->position);
+  }
+  // Every waypoint was captured at (the start's within the revisit radius of the first).
+  const auto& route = selector->waypoints();
+  ASSERT_FALSE(route.empty());
+  EXPECT_GE(captures.size(), route.size());
+  EXPECT_LE(captures.size(), route.size() + 1);
+  for (const auto& w : route) {
+    double nearest = std::numeric_limits<double>::infinity();
+    for (const auto& c : captures) nearest = std::min(nearest, (w - c).norm());
+    EXPECT_LT(nearest, 0.5);
+  }
+}
+
+TEST(TeleopTest, TheBuildingsMapIsRequiredAndReadStrictly) {
+  auto none = TeleopGoalSelector::create(TeleopOptions{});
+  ASSERT_FALSE(none.has_value());
+  EXPECT_EQ(none.error().code, PlannerError::kInvalidOptions);
+  EXPECT_THAT(none.error().message, HasSubstr("teleop.world_map"));
+  TeleopOptions missing;
+  missing.world_map = "/nonexistent/map.yaml";
+  auto bad = TeleopGoalSelector::create(missing);
+  ASSERT_FALSE(bad.has_value());
+  EXPECT_THAT(bad.error().message, HasSubstr("/nonexistent/map.yaml"));
+  // As a plugin it declares the map and the spacing, and takes the clearance from the manager.
+  const GoalSelectorFactory factory = builtin_goal_selectors();
+  auto plugin = factory.find("teleop");
+  ASSERT_TRUE(plugin.has_value());
+  const options::OptionSet o = (*plugin)->default_options();
+  EXPECT_NE(o.find("world_map"), nullptr);
+  EXPECT_NE(o.find("spacing"), nullptr);
+  EXPECT_EQ(o.find("clearance"), nullptr);
+}
+
+}  // namespace
+}  // namespace vantage::planner
