@@ -5,7 +5,8 @@
 //   camera/rgb/image_raw            sensor_msgs/Image rgb8, 30 Hz   } sensor data QoS, frame
 //   camera/depth_registered/image_raw  sensor_msgs/Image 16UC1 mm   } camera_rgb_optical_frame;
 //   camera/rgb/camera_info          sensor_msgs/CameraInfo          } rendered only while one of
-//                                   them (or ground_truth/objects_in_view) has a subscriber
+//                                   them has a subscriber (ground_truth/objects_in_view alone
+//                                   needs no shading: the frames then carry no image)
 //   odom                            nav_msgs/Odometry odom -> base_link, 50 Hz, with covariance
 //   /tf                             odom -> base_link at each odometry sample
 //   /tf_static                      base_link -> laser, base_link -> camera_link,
@@ -259,11 +260,12 @@ class SimWorld : public Node {
     sim_->command({m.linear().x(), m.angular().z()});
   }
 
-  bool camera_wanted() const {
+  bool images_wanted() const {
     return rgb_pub_->subscription_count() + depth_pub_->subscription_count() +
-               info_pub_->subscription_count() + in_view_pub_->subscription_count() >
+               info_pub_->subscription_count() >
            0;
   }
+  bool camera_wanted() const { return images_wanted() || in_view_pub_->subscription_count() > 0; }
 
   void step() {
     const Time t = now();
@@ -276,15 +278,17 @@ class SimWorld : public Node {
       logger().info(camera ? "camera started (a subscriber appeared)"
                            : "camera stopped (no subscriber left)");
     }
-    sim::StepOutput out =
-        sim_->advance_to(target, {.odometry = true, .laser = true, .camera = camera});
+    // Only the ground truth wanted (no image subscriber): the frames are not shaded.
+    const bool images = camera && images_wanted();
+    sim::StepOutput out = sim_->advance_to(
+        target, {.odometry = true, .laser = true, .camera = camera, .camera_images = images});
     for (const sim::OdometrySample& s : out.odometry) publish_odometry(s);
     for (sim::ScanSample& s : out.scans) {
       s.scan.stamp = stamp(s.scan.stamp);
       scan_pub_->publish(convert::to_message(s.scan, sim_->laser().options().frame_id,
                                              sim_->laser().options().scan_time));
     }
-    for (const sim::CameraFrame& f : out.frames) publish_frame(f);
+    for (const sim::CameraFrame& f : out.frames) publish_frame(f, images);
     for (const sim::CollisionEvent& c : out.collisions) {
       const auto m = collision_message(sim_->world(), c, stamp(c.stamp),
                                        static_cast<std::uint32_t>(++collisions_), frames_.world);
@@ -305,9 +309,13 @@ class SimWorld : public Node {
     }
   }
 
-  void publish_frame(const sim::CameraFrame& f) {
+  void publish_frame(const sim::CameraFrame& f, bool images) {
     const Time t = stamp(f.stamp);
     const std::string& frame = sim_->camera().options().frame_id;
+    if (!images) {  // nobody takes the images: the ground truth alone
+      in_view_pub_->publish(objects_in_view_message(sim_->world(), f.image.objects, t, frame));
+      return;
+    }
     auto rgb = convert::to_message(f.image.rgb, "rgb8", t, frame);
     auto depth = convert::to_message(f.image.depth, "16UC1", t, frame);
     if (!rgb || !depth) {

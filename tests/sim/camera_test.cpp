@@ -168,6 +168,39 @@ TEST(GroundTruthTest, OccludedFractionMatchesTheColumnsLeftVisible) {
   EXPECT_NEAR(view.full_bbox.width, target_columns, 1);
 }
 
+TEST(GroundTruthTest, ViewObjectsGivesRendersGroundTruthWithoutShading) {
+  // Occluded, stacked and partly visible objects, seen from several poses with noise on.
+  const World world = testing::make_world(
+      testing::room(4, 6), {testing::box("panel", "", {2.2, 3.25, 0.0}, 0.2, 0.5, 2.4),
+                            testing::box("target", "chair", {3.2, 3.0, 0.0}, 0.2, 0.6, 2.4),
+                            testing::box("tv", "tv", {3.0, 2.0, 0.3}, 0.05, 0.6, 0.4),
+                            testing::box("shelf", "book", {1.5, 5.0, 0.0}, 0.4, 0.3, 0.3, 0.6)});
+  const Camera camera = make_camera(CameraOptions{});
+  for (const Pose2 pose : {kFacingWall, Pose2{1.0, 2.0, 0.4}, Pose2{2.0, 3.5, 1.9}}) {
+    RgbdImage rendered, viewed;
+    camera.render(world, pose, 7, rendered);
+    camera.view_objects(world, pose, viewed);
+    EXPECT_TRUE(viewed.rgb.empty());
+    EXPECT_TRUE(viewed.depth.empty());
+    ASSERT_EQ(viewed.objects.size(), rendered.objects.size());
+    EXPECT_FALSE(rendered.objects.empty());
+    for (std::size_t i = 0; i < rendered.objects.size(); ++i) {
+      const ObjectView& a = rendered.objects[i];
+      const ObjectView& b = viewed.objects[i];
+      EXPECT_EQ(a.object, b.object);
+      EXPECT_EQ(a.name, b.name);
+      EXPECT_EQ(a.object_class, b.object_class);
+      EXPECT_EQ(a.bbox, b.bbox);
+      EXPECT_EQ(a.full_bbox, b.full_bbox);
+      EXPECT_EQ(a.pixel_area, b.pixel_area);
+      EXPECT_EQ(a.visible_fraction, b.visible_fraction);
+      EXPECT_EQ(a.distance, b.distance);
+      EXPECT_EQ(a.viewing_angle, b.viewing_angle);
+      EXPECT_EQ(a.best_side, b.best_side);
+    }
+  }
+}
+
 TEST(GroundTruthTest, ViewingAngleIsMeasuredFromTheRecognisableSide) {
   // A thin panel 1.9 m ahead whose front normal is turned 60 degrees from the camera.
   SimObject panel = testing::box("panel", "tv", {3.0, 3.0, kPi - kPi / 3}, 0.02, 0.8, 0.8);

@@ -131,6 +131,35 @@ TEST(SimulationTest, SkippingTheCameraLeavesOtherSensorsAlone) {
   EXPECT_TRUE(same_image(later_a.frames.back().image.depth, later_b.frames.back().image.depth));
 }
 
+TEST(SimulationTest, GroundTruthOnlyFramesMatchTheRenderedOnes) {
+  Simulation a = make_sim(office(), 4), b = make_sim(office(), 4);
+  const StepOutput full = run(a, 1.0, 100'000'000);
+  const StepOutput truth = run(b, 1.0, 100'000'000, {.camera_images = false});
+  ASSERT_EQ(full.frames.size(), truth.frames.size());
+  ASSERT_FALSE(full.frames.empty());
+  bool any_object = false;
+  for (std::size_t i = 0; i < full.frames.size(); ++i) {
+    const CameraFrame& f = full.frames[i];
+    const CameraFrame& t = truth.frames[i];
+    EXPECT_EQ(f.stamp, t.stamp);
+    EXPECT_EQ(f.ground_truth.yaw, t.ground_truth.yaw);
+    EXPECT_TRUE(t.image.rgb.empty());
+    ASSERT_EQ(f.image.objects.size(), t.image.objects.size()) << i;
+    for (std::size_t j = 0; j < f.image.objects.size(); ++j) {
+      any_object = true;
+      EXPECT_EQ(f.image.objects[j].bbox, t.image.objects[j].bbox);
+      EXPECT_EQ(f.image.objects[j].pixel_area, t.image.objects[j].pixel_area);
+    }
+  }
+  EXPECT_TRUE(any_object);
+  // The frames after are the same whether or not the earlier ones were shaded.
+  StepOutput later_a = a.advance_to(Time::from_seconds(1.1));
+  StepOutput later_b = b.advance_to(Time::from_seconds(1.1));
+  ASSERT_EQ(later_a.frames.size(), later_b.frames.size());
+  ASSERT_FALSE(later_a.frames.empty());
+  EXPECT_TRUE(same_image(later_a.frames.back().image.rgb, later_b.frames.back().image.rgb));
+}
+
 TEST(SimulationTest, StartsFromASeededPoseWhenTheWorldNamesNone) {
   auto world = [] { return testing::make_world(testing::room(8, 6)); };
   Simulation a = make_sim(world(), 21), b = make_sim(world(), 21), c = make_sim(world(), 22);

@@ -156,12 +156,23 @@ Eigen::Isometry3d Camera::optical_pose(const Pose2& base_pose) const {
 
 void Camera::render(const World& world, const Pose2& base_pose, std::uint64_t noise_key,
                     RgbdImage& out) const {
+  render_impl(world, base_pose, noise_key, out, true);
+}
+
+void Camera::view_objects(const World& world, const Pose2& base_pose, RgbdImage& out) const {
+  render_impl(world, base_pose, 0, out, false);
+}
+
+void Camera::render_impl(const World& world, const Pose2& base_pose, std::uint64_t noise_key,
+                         RgbdImage& out, bool images) const {
   const CameraOptions& o = options_;
   const PinholeCamera& k = intrinsics_;
   const Textures& tex = *textures_;
   const int width = o.width, height = o.height;
-  out.rgb.create(height, width, CV_8UC3);
-  out.depth.create(height, width, CV_16UC1);
+  if (images) {
+    out.rgb.create(height, width, CV_8UC3);
+    out.depth.create(height, width, CV_16UC1);
+  }
   out.objects.clear();
 
   const Pose2 cam = base_pose * o.mount.planar();
@@ -219,8 +230,9 @@ void Camera::render(const World& world, const Pose2& base_pose, std::uint64_t no
 
   constexpr std::size_t kBlock = 8;                       // columns per shading block
   constexpr std::size_t kBlockRowBytes = 3 * kBlock + 4;  // room for store_rgb's fourth byte
-  std::vector<std::uint8_t> block_rgb(kBlockRowBytes * static_cast<std::size_t>(height));
-  std::vector<std::uint16_t> block_depth(kBlock * static_cast<std::size_t>(height));
+  const std::size_t block_rows = images ? static_cast<std::size_t>(height) : 0;
+  std::vector<std::uint8_t> block_rgb(kBlockRowBytes * block_rows);
+  std::vector<std::uint16_t> block_depth(kBlock * block_rows);
   std::vector<PixelBox> boxes(objects.size());
   std::vector<ColumnObject> column_objects;
   std::vector<Surface> surfaces;
@@ -391,6 +403,10 @@ void Camera::render(const World& world, const Pose2& base_pose, std::uint64_t no
       while (v1 < height && ids[static_cast<std::size_t>(v1)] == id) ++v1;
       const Surface& s = surfaces[id];
       if (s.object >= 0) boxes[static_cast<std::size_t>(s.object)].add_run(u, v0, v1 - 1);
+      if (!images) {  // the ground truth needs only the visible runs of each object
+        v0 = v1;
+        continue;
+      }
       const auto first = static_cast<std::size_t>(v0), last = static_cast<std::size_t>(v1);
       switch (s.kind) {
         case Kind::kCeiling:
@@ -442,7 +458,7 @@ void Camera::render(const World& world, const Pose2& base_pose, std::uint64_t no
       }
       v0 = v1;
     }
-    if (slot == static_cast<int>(kBlock) - 1 || u == width - 1) {
+    if (images && (slot == static_cast<int>(kBlock) - 1 || u == width - 1)) {
       const int first_u = u - slot;
       const auto columns = static_cast<std::size_t>(slot + 1);
       for (int v = 0; v < height; ++v) {

@@ -226,12 +226,16 @@ StepOutput Simulation::advance_to(Time t, const SensorDemand& demand) {
       } else {
         if (demand.camera) {
           CameraFrame frame;
-          frame.image = pooled_image();
           frame.stamp = next;
           frame.ground_truth = pose_at(next);
-          camera_.render(world_, frame.ground_truth,
-                         detail::mix64(camera_key_ + static_cast<std::uint64_t>(next_frame_)),
-                         frame.image);
+          if (demand.camera_images) {
+            frame.image = pooled_image();
+            camera_.render(world_, frame.ground_truth,
+                           detail::mix64(camera_key_ + static_cast<std::uint64_t>(next_frame_)),
+                           frame.image);
+          } else {
+            camera_.view_objects(world_, frame.ground_truth, frame.image);
+          }
           out.frames.push_back(std::move(frame));
         }
         ++next_frame_;

@@ -96,9 +96,14 @@ class Camera {
   /// buffers. `noise_key` selects the noise pattern (same key, same image).
   void render(const World& world, const Pose2& base_pose, std::uint64_t noise_key,
               RgbdImage& out) const;
+  /// The ground truth render() gives in out.objects (the same objects, boxes, areas and
+  /// fractions), without shading the images: out.rgb and out.depth are left as they are.
+  void view_objects(const World& world, const Pose2& base_pose, RgbdImage& out) const;
 
  private:
   Camera(CameraOptions options, std::shared_ptr<const Textures> textures);
+  void render_impl(const World& world, const Pose2& base_pose, std::uint64_t noise_key,
+                   RgbdImage& out, bool images) const;
   CameraOptions options_;
   PinholeCamera intrinsics_;
   std::shared_ptr<const Textures> textures_;  ///< immutable, shared by every camera

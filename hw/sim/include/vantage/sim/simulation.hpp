@@ -83,6 +83,9 @@ struct SensorDemand {
   bool odometry = true;
   bool laser = true;
   bool camera = true;
+  /// With camera: shade the images too; false gives frames with the ground truth only
+  /// (image.objects as with the images; image.rgb and image.depth empty).
+  bool camera_images = true;
 };
 
 struct StepOutput {
