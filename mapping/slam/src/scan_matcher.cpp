@@ -1,7 +1,9 @@
 #include <algorithm>
+#include <array>
 #include <bit>
 #include <climits>
 #include <cmath>
+#include <cstdint>
 #include <limits>
 
 #include <vantage/grid/line_iterator.hpp>
@@ -60,6 +62,19 @@ inline int floor_int(double v) {
 }
 
 constexpr std::size_t kExpTableSize = 2048;
+
+// mean * (1 / Cell::kMeanScale) for every int8 mean offset, indexed by the offset's byte.
+struct MeanTable {
+  std::array<double, 256> unit{};
+  MeanTable() {
+    constexpr double kMeanUnit = 1.0 / Cell::kMeanScale;
+    for (int i = 0; i < 256; ++i) {
+      unit[static_cast<std::size_t>(i)] = static_cast<std::int8_t>(i) * kMeanUnit;
+    }
+  }
+  double operator[](std::int8_t mean) const { return unit[static_cast<std::uint8_t>(mean)]; }
+};
+const MeanTable kMeanOffset;
 
 }  // namespace
 
@@ -130,7 +145,6 @@ ScanMatcher::Evaluation ScanMatcher::evaluate_impl(const TileMap& map, const Pre
   const double no_hit = kNullLikelihood / options_.lsigma;
   const int k = options_.kernel_size;
   const unsigned kernel_mask = (1U << (2 * k + 1)) - 1U;
-  constexpr double kMeanUnit = 1.0 / Cell::kMeanScale;
 
   TileReader reader(map);
   Evaluation e;
@@ -147,9 +161,10 @@ ScanMatcher::Evaluation ScanMatcher::evaluate_impl(const TileMap& map, const Pre
     const int ix = floor_int(ux);
     const int iy = floor_int(uy);
     double best = std::numeric_limits<double>::infinity();
+    // The same values as x + 0.5 + cell.mean_x * kMeanUnit, the product read from a table.
     const auto consider = [&](const Cell& cell, int x, int y) {
-      const double mx = x + 0.5 + cell.mean_x * kMeanUnit;
-      const double my = y + 0.5 + cell.mean_y * kMeanUnit;
+      const double mx = (x + 0.5) + kMeanOffset[cell.mean_x];
+      const double my = (y + 0.5) + kMeanOffset[cell.mean_y];
       best = std::min(best, (ux - mx) * (ux - mx) + (uy - my) * (uy - my));
     };
     // Mostly the kernel lies inside one tile, where a kernel row's occupancy bits are read at
