@@ -1,5 +1,7 @@
 #include <algorithm>
+#include <bit>
 #include <cmath>
+#include <cstdint>
 #include <cstring>
 #include <limits>
 #include <numbers>
@@ -71,6 +73,22 @@ inline void store_rgb(std::uint8_t* px, const float* base, const float* diff, fl
     px[k] = static_cast<std::uint8_t>(i < 255 ? i : 255);
   }
 #endif
+}
+
+// The first row from `v` on (up to n) whose surface id is not `id`, eight rows a step.
+inline int run_end(const std::uint8_t* ids, int v, int n, std::uint8_t id) {
+  if constexpr (std::endian::native == std::endian::little) {
+    const std::uint64_t pattern = 0x0101010101010101ull * id;
+    for (; v + 8 <= n; v += 8) {
+      std::uint64_t word;
+      std::memcpy(&word, ids + v, sizeof word);
+      if (const std::uint64_t differ = word ^ pattern; differ != 0) {
+        return v + std::countr_zero(differ) / 8;
+      }
+    }
+  }
+  while (v < n && ids[v] == id) ++v;
+  return v;
 }
 
 // A colour whose pattern stands out from `c`: dark on light colours, light on dark ones.
@@ -399,8 +417,7 @@ void Camera::render_impl(const World& world, const Pose2& base_pose, std::uint64
     };
     for (int v0 = 0; v0 < height;) {
       const std::uint8_t id = ids[static_cast<std::size_t>(v0)];
-      int v1 = v0 + 1;
-      while (v1 < height && ids[static_cast<std::size_t>(v1)] == id) ++v1;
+      const int v1 = run_end(ids.data(), v0 + 1, height, id);
       const Surface& s = surfaces[id];
       if (s.object >= 0) boxes[static_cast<std::size_t>(s.object)].add_run(u, v0, v1 - 1);
       if (!images) {  // the ground truth needs only the visible runs of each object
