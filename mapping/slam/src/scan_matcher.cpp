@@ -128,7 +128,7 @@ inline double ScanMatcher::score_of(double d2_cells) const {
   return exp_table_[i] + f * (exp_table_[i + 1] - exp_table_[i]);
 }
 
-template <bool kLikelihood>
+template <bool kLikelihood, bool kScore>
 ScanMatcher::Evaluation ScanMatcher::evaluate_impl(const TileMap& map, const PreparedScan& scan,
                                                    const Pose2& pose, double to_beat) const {
   constexpr int kBits = TileMap::kTileBits;
@@ -195,9 +195,11 @@ ScanMatcher::Evaluation ScanMatcher::evaluate_impl(const TileMap& map, const Pre
       }
     }
     const bool found = best < std::numeric_limits<double>::infinity();
-    if (found) {
-      e.score += score_of(best);
-      ++e.matched;
+    if constexpr (kScore) {
+      if (found) {
+        e.score += score_of(best);
+        ++e.matched;
+      }
     }
     if constexpr (kLikelihood) {
       if (beam.likelihood) e.log_likelihood += found ? likelihood_gain * best : no_hit;
@@ -209,6 +211,11 @@ ScanMatcher::Evaluation ScanMatcher::evaluate_impl(const TileMap& map, const Pre
 ScanMatcher::Evaluation ScanMatcher::evaluate(const TileMap& map, const PreparedScan& scan,
                                               const Pose2& pose) const {
   return evaluate_impl<true>(map, scan, pose, 0.0);
+}
+
+double ScanMatcher::log_likelihood(const TileMap& map, const PreparedScan& scan,
+                                   const Pose2& pose) const {
+  return evaluate_impl<true, false>(map, scan, pose, 0.0).log_likelihood;
 }
 
 double ScanMatcher::score(const TileMap& map, const PreparedScan& scan, const Pose2& pose) const {

@@ -170,7 +170,7 @@ bool SlamFilter::propose(Particle& p, const Pose2& delta, const PreparedScan& fu
     evaluations += m.evaluations + 1;
     const bool ok = m.score > options_.minimum_score;
     p.pose = ok ? m.pose : start;
-    const double l = matcher_.evaluate(p.map, scan, p.pose).log_likelihood;
+    const double l = matcher_.log_likelihood(p.map, scan, p.pose);
     p.log_weight += l;
     p.log_weight_sum += l;
     return ok;
@@ -193,7 +193,7 @@ bool SlamFilter::propose(Particle& p, const Pose2& delta, const PreparedScan& fu
   if (!(m.score > options_.minimum_score)) {
     ++evaluations;
     p.pose = start;
-    const double l = matcher_.evaluate(p.map, scan, p.pose).log_likelihood;
+    const double l = matcher_.log_likelihood(p.map, scan, p.pose);
     p.log_weight += l;
     p.log_weight_sum += l;
     return false;
@@ -224,8 +224,8 @@ bool SlamFilter::propose(Particle& p, const Pose2& delta, const PreparedScan& fu
                                      it * options_.lasamplestep);
         const Pose2 x{m.pose.x + offset.x(), m.pose.y + offset.y(),
                       normalize_angle(m.pose.yaw + offset.z())};
-        const double lw = matcher_.evaluate(p.map, evidence, x).log_likelihood +
-                          motion_.log_density(p.pose, delta, x);
+        const double lw =
+            matcher_.log_likelihood(p.map, evidence, x) + motion_.log_density(p.pose, delta, x);
         samples.push_back({offset, lw});
         lmax = std::max(lmax, lw);
       }

@@ -75,6 +75,8 @@ class ScanMatcher {
   /// Score and likelihood of `scan` with the robot at `pose` (map frame).
   Evaluation evaluate(const TileMap& map, const PreparedScan& scan, const Pose2& pose) const;
   double score(const TileMap& map, const PreparedScan& scan, const Pose2& pose) const;
+  /// evaluate(map, scan, pose).log_likelihood, without computing the score.
+  double log_likelihood(const TileMap& map, const PreparedScan& scan, const Pose2& pose) const;
 
   struct Match {
     Pose2 pose;
@@ -90,7 +92,8 @@ class ScanMatcher {
  private:
   /// Without the likelihood, stops early (returning a lower score) once the score cannot
   /// exceed `to_beat`.
-  template <bool kLikelihood>
+  /// Without kScore, score and matched stay 0.
+  template <bool kLikelihood, bool kScore = true>
   Evaluation evaluate_impl(const TileMap& map, const PreparedScan& scan, const Pose2& pose,
                            double to_beat) const;
   /// exp(-d^2 res^2 / sigma) for d^2 in cells^2, interpolated in a table.
