@@ -1,5 +1,7 @@
 #include <algorithm>
+#include <bit>
 #include <cmath>
+#include <cstdint>
 #include <cstring>
 #include <limits>
 #include <numbers>
@@ -71,6 +73,22 @@ inline void store_rgb(std::uint8_t* px, const float* base, const float* diff, fl
     px[k] = static_cast<std::uint8_t>(i < 255 ? i : 255);
   }
 #endif
+}
+
+// The first row from `v` on (up to n) whose surface id is not `id`, eight rows a step.
+inline int run_end(const std::uint8_t* ids, int v, int n, std::uint8_t id) {
+  if constexpr (std::endian::native == std::endian::little) {
+    const std::uint64_t pattern = 0x0101010101010101ull * id;
+    for (; v + 8 <= n; v += 8) {
+      std::uint64_t word;
+      std::memcpy(&word, ids + v, sizeof word);
+      if (const std::uint64_t differ = word ^ pattern; differ != 0) {
+        return v + std::countr_zero(differ) / 8;
+      }
+    }
+  }
+  while (v < n && ids[v] == id) ++v;
+  return v;
 }
 
 // A colour whose pattern stands out from `c`: dark on light colours, light on dark ones.
@@ -156,12 +174,23 @@ Eigen::Isometry3d Camera::optical_pose(const Pose2& base_pose) const {
 
 void Camera::render(const World& world, const Pose2& base_pose, std::uint64_t noise_key,
                     RgbdImage& out) const {
+  render_impl(world, base_pose, noise_key, out, true);
+}
+
+void Camera::view_objects(const World& world, const Pose2& base_pose, RgbdImage& out) const {
+  render_impl(world, base_pose, 0, out, false);
+}
+
+void Camera::render_impl(const World& world, const Pose2& base_pose, std::uint64_t noise_key,
+                         RgbdImage& out, bool images) const {
   const CameraOptions& o = options_;
   const PinholeCamera& k = intrinsics_;
   const Textures& tex = *textures_;
   const int width = o.width, height = o.height;
-  out.rgb.create(height, width, CV_8UC3);
-  out.depth.create(height, width, CV_16UC1);
+  if (images) {
+    out.rgb.create(height, width, CV_8UC3);
+    out.depth.create(height, width, CV_16UC1);
+  }
   out.objects.clear();
 
   const Pose2 cam = base_pose * o.mount.planar();
@@ -219,8 +248,9 @@ void Camera::render(const World& world, const Pose2& base_pose, std::uint64_t no
 
   constexpr std::size_t kBlock = 8;                       // columns per shading block
   constexpr std::size_t kBlockRowBytes = 3 * kBlock + 4;  // room for store_rgb's fourth byte
-  std::vector<std::uint8_t> block_rgb(kBlockRowBytes * static_cast<std::size_t>(height));
-  std::vector<std::uint16_t> block_depth(kBlock * static_cast<std::size_t>(height));
+  const std::size_t block_rows = images ? static_cast<std::size_t>(height) : 0;
+  std::vector<std::uint8_t> block_rgb(kBlockRowBytes * block_rows);
+  std::vector<std::uint16_t> block_depth(kBlock * block_rows);
   std::vector<PixelBox> boxes(objects.size());
   std::vector<ColumnObject> column_objects;
   std::vector<Surface> surfaces;
@@ -387,10 +417,13 @@ void Camera::render(const World& world, const Pose2& base_pose, std::uint64_t no
     };
     for (int v0 = 0; v0 < height;) {
       const std::uint8_t id = ids[static_cast<std::size_t>(v0)];
-      int v1 = v0 + 1;
-      while (v1 < height && ids[static_cast<std::size_t>(v1)] == id) ++v1;
+      const int v1 = run_end(ids.data(), v0 + 1, height, id);
       const Surface& s = surfaces[id];
       if (s.object >= 0) boxes[static_cast<std::size_t>(s.object)].add_run(u, v0, v1 - 1);
+      if (!images) {  // the ground truth needs only the visible runs of each object
+        v0 = v1;
+        continue;
+      }
       const auto first = static_cast<std::size_t>(v0), last = static_cast<std::size_t>(v1);
       switch (s.kind) {
         case Kind::kCeiling:
@@ -442,7 +475,7 @@ void Camera::render(const World& world, const Pose2& base_pose, std::uint64_t no
       }
       v0 = v1;
     }
-    if (slot == static_cast<int>(kBlock) - 1 || u == width - 1) {
+    if (images && (slot == static_cast<int>(kBlock) - 1 || u == width - 1)) {
       const int first_u = u - slot;
       const auto columns = static_cast<std::size_t>(slot + 1);
       for (int v = 0; v < height; ++v) {
