@@ -335,6 +335,17 @@ bool PanoramaCapture::stitch(const Pending& pending, const Eigen::Isometry3d& ca
     builder_ = std::move(*builder);
     target_sweep_ = 2.0 * std::numbers::pi + horizontal_fov(*camera_) + config_.sweep_margin;
   }
+  // Most frames of a turn fall within min_frame_spacing of the last one used: count their turn
+  // and leave their images unconverted.
+  if (!builder_->would_use(camera_pose)) {
+    builder_->skip_frame(pending.stamp, camera_pose);
+    last_progress_ = now();
+    if (builder_->swept_yaw() >= target_sweep_) {
+      complete();
+      return false;
+    }
+    return true;
+  }
   auto rgb = convert::from_message(*pending.rgb);
   auto depth = convert::from_message(*pending.depth);
   if (!rgb || !depth || pending.rgb->encoding() != "rgb8" || pending.depth->encoding() != "16UC1") {

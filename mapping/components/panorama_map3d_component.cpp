@@ -6,11 +6,11 @@
 //     (sensor_msgs/PointCloud2, fields x y z rgb, every cloud_stride-th pixel, optional range
 //     limit and voxel filter);
 //   - writes into output_directory ("" = no files) map.ot (the octree so far, replaced
-//     atomically), panorama_<capture_id>.pcd when save_clouds, and memory.json: the memory of
-//     all panoramas so far against a voxel grid of the same detail (compare_memory), also
-//     logged. The comparison runs over every pixel of every panorama kept, so its time
-//     grows with the mission; memory_report false skips it and keeps no panorama.
-// map.ot and memory.json are written again when the node is destroyed (shutdown).
+//     atomically, after every panorama and when the node is destroyed), panorama_<capture_id>.pcd
+//     when save_clouds, and, when the node is destroyed (shutdown), memory.json: the memory of
+//     all panoramas against a voxel grid of the same detail (compare_memory), also logged. The
+//     comparison runs over every pixel of every panorama kept, so it is made once, at the end;
+//     memory_report false skips it and keeps no panorama.
 
 #include <cstdint>
 #include <filesystem>
@@ -234,7 +234,6 @@ void PanoramaMap3D::on_panorama(const vantage_msgs::msg::Panorama& msg) {
   }
   ++inserted_;
   write_map();
-  write_memory_report();
 }
 
 void PanoramaMap3D::write_map() {

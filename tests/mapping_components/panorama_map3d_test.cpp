@@ -119,12 +119,8 @@ TEST(PanoramaMap3DTest, PanoramaBecomesCloudOctreeAndMemoryReport) {
   }
   EXPECT_TRUE(std::filesystem::exists(out / "panorama_0003.pcd"));
 
-  // memory.json: one panorama, a dense voxel grid of the same detail is much bigger.
-  std::ifstream in(out / "memory.json");
-  std::stringstream text;
-  text << in.rdbuf();
-  EXPECT_NE(text.str().find("\"panoramas\": 1,"), std::string::npos) << text.str();
-  EXPECT_NE(text.str().find("\"dense_over_panorama\""), std::string::npos);
+  // memory.json is made once, at shutdown (it compares every panorama kept).
+  EXPECT_FALSE(std::filesystem::exists(out / "memory.json"));
 
   // A second panorama: the report covers both, its PNG bytes those of the two panoramas' files.
   auto second = convert::to_message(panorama, 4);
@@ -135,18 +131,20 @@ TEST(PanoramaMap3DTest, PanoramaBecomesCloudOctreeAndMemoryReport) {
   ASSERT_TRUE(files) << files.error().message;
   const auto png =
       std::filesystem::file_size(files->rgb) + std::filesystem::file_size(files->depth);
-  in = std::ifstream(out / "memory.json");
-  text.str("");
-  text << in.rdbuf();
-  EXPECT_NE(text.str().find("\"panoramas\": 2,"), std::string::npos) << text.str();
-  EXPECT_NE(text.str().find(fmt::format("\"panorama_png_bytes\": {},", 2 * png)), std::string::npos)
-      << text.str();
 
-  // At shutdown the map is written again.
+  // At shutdown the map is written again, and the memory report: a dense voxel grid of the same
+  // detail is much bigger than the panoramas.
   std::filesystem::remove(ot);
   executor.remove_node(*map3d);
   map3d.reset();
   EXPECT_TRUE(std::filesystem::exists(ot));
+  std::ifstream in(out / "memory.json");
+  std::stringstream text;
+  text << in.rdbuf();
+  EXPECT_NE(text.str().find("\"panoramas\": 2,"), std::string::npos) << text.str();
+  EXPECT_NE(text.str().find("\"dense_over_panorama\""), std::string::npos);
+  EXPECT_NE(text.str().find(fmt::format("\"panorama_png_bytes\": {},", 2 * png)), std::string::npos)
+      << text.str();
 }
 
 }  // namespace

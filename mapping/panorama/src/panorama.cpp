@@ -197,6 +197,22 @@ Result<PanoramaBuilder, PanoramaError> PanoramaBuilder::create(const PinholeCame
   return b;
 }
 
+bool PanoramaBuilder::would_use(const Eigen::Isometry3d& camera_pose) const {
+  // A relative slack keeps frames taken exactly min_frame_spacing apart (up to rounding).
+  return frames_used_ == 0 || !(options_.min_frame_spacing > 0.0) ||
+         std::abs(angle_diff(optical_axis_yaw(camera_pose), last_used_yaw_)) >=
+             options_.min_frame_spacing * (1.0 - 1e-3);
+}
+
+bool PanoramaBuilder::skip_frame(Time stamp, const Eigen::Isometry3d& camera_pose) {
+  const double yaw = optical_axis_yaw(camera_pose);
+  if (have_frame_) swept_yaw_ += std::abs(angle_diff(yaw, last_yaw_));
+  last_yaw_ = yaw;
+  last_stamp_ = std::max(last_stamp_, stamp);
+  have_frame_ = true;
+  return would_use(camera_pose);
+}
+
 Result<bool, PanoramaError> PanoramaBuilder::add_frame(const RgbdFrame& frame) {
   using E = PanoramaError;
   const cv::Size size(camera_.width, camera_.height);
@@ -212,16 +228,8 @@ Result<bool, PanoramaError> PanoramaBuilder::add_frame(const RgbdFrame& frame) {
     return fail(E::kBadFrame, "panorama: frame at {} has a non-finite camera pose",
                 frame.stamp.to_string());
   }
+  if (!skip_frame(frame.stamp, frame.camera_pose)) return false;
   const double yaw = optical_axis_yaw(frame.camera_pose);
-  if (have_frame_) swept_yaw_ += std::abs(angle_diff(yaw, last_yaw_));
-  last_yaw_ = yaw;
-  last_stamp_ = std::max(last_stamp_, frame.stamp);
-  have_frame_ = true;
-  // A relative slack keeps frames taken exactly min_frame_spacing apart (up to rounding).
-  if (frames_used_ > 0 && options_.min_frame_spacing > 0.0 &&
-      std::abs(angle_diff(yaw, last_used_yaw_)) < options_.min_frame_spacing * (1.0 - 1e-3)) {
-    return false;
-  }
   last_used_yaw_ = yaw;
   if (frames_used_ == 0) first_stamp_ = frame.stamp;
   ++frames_used_;

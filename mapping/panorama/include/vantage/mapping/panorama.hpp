@@ -122,6 +122,12 @@ class PanoramaBuilder {
   /// Stitches a frame, unless it lies within min_frame_spacing of the last used frame (then
   /// returns false). Frames must match the camera's size and the documented image types.
   Result<bool, PanoramaError> add_frame(const RgbdFrame& frame);
+  /// Whether add_frame would stitch a frame with this camera pose (frame_id <- optical frame).
+  bool would_use(const Eigen::Isometry3d& camera_pose) const;
+  /// What add_frame does with a frame it does not stitch, without its images: its yaw counts in
+  /// swept_yaw() and its stamp in the panorama's end. Returns false (not stitched), or true when
+  /// would_use(camera_pose): then the frame must be given to add_frame instead.
+  bool skip_frame(Time stamp, const Eigen::Isometry3d& camera_pose);
 
   /// The panorama of the frames so far (kNoFrames before the first used frame).
   Result<Panorama, PanoramaError> finish() const;
