@@ -137,31 +137,29 @@ void paper_section(std::string& out, std::span<const MissionResult> missions) {
   for (const PaperTrial& paper : kPaperTableI) {
     if (std::find(trials.begin(), trials.end(), paper.trial) == trials.end()) continue;
     const auto rows = [&](const std::string& planner, std::string_view paper_name,
-                          int paper_panoramas) {
+                          const std::string& paper_panoramas, std::string_view paper_objects) {
       for (const int b : bins) {
         const auto sel = select(missions, world, paper.trial, planner, b);
         const std::string ours_label = method_label(planner, b, several_bins);
         if (sel.empty()) {
-          out += fmt::format(
-              "| {} | {} / {} | {} | not run | in Fig. 3 only | not run | not run | 0 |\n",
-              paper.trial, paper_name, ours_label, paper_panoramas);
+          out += fmt::format("| {} | {} / {} | {} | not run | {} | not run | not run | 0 |\n",
+                             paper.trial, paper_name, ours_label, paper_panoramas, paper_objects);
           continue;
         }
         out += fmt::format(
-            "| {} | {} / {} | {} | {} | in Fig. 3 only | {} | {} | {} |\n", paper.trial, paper_name,
-            ours_label, paper_panoramas,
+            "| {} | {} / {} | {} | {} | {} | {} | {} | {} |\n", paper.trial, paper_name, ours_label,
+            paper_panoramas, paper_objects,
             format_mean_interval(mean_interval(values_of(sel, "panoramas")), 1),
             format_mean_interval(mean_interval(values_of(sel, "objects_detected")), 2),
             format_mean_interval(mean_interval(values_of(sel, "objects_detected_iou")), 2),
             sel.size());
       }
     };
-    rows("csqmi", "CSQMI", paper.csqmi_panoramas);
-    rows("frontier", "frontier", paper.frontier_panoramas);
-    out += fmt::format(
-        "| {} | teleoperation | no panoramas | not run | in Fig. 3 only (the most) | not run | "
-        "not run | 0 |\n",
-        paper.trial);
+    rows("csqmi", "CSQMI", std::to_string(paper.csqmi_panoramas), "in Fig. 3 only");
+    rows("frontier", "frontier", std::to_string(paper.frontier_panoramas), "in Fig. 3 only");
+    // Our teleop follows a route over the building's map with a panorama at each waypoint;
+    // the paper's teleoperation logged single images at regular intervals.
+    rows("teleop", "teleoperation", "no panoramas", "in Fig. 3 only (the most)");
   }
   out += "\n";
 }
