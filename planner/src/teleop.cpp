@@ -101,6 +101,11 @@ TeleopGoalSelector::TeleopGoalSelector(const TeleopOptions& options, grid::Occup
                                        SkeletonBuilder builder)
     : options_(options), map_(std::move(map)), builder_(std::move(builder)) {}
 
+namespace {
+// Metres of travel a waypoint beyond the mapped free space counts as (more than any path).
+constexpr double kBeyondSeenPenalty = 1e6;
+}  // namespace
+
 PlannerResult<GoalDecision> TeleopGoalSelector::select(const PlanningRequest& request) {
   if (auto ok = check_request(request, false); !ok) return std::unexpected(ok.error());
   const Eigen::Vector2d robot = request.robot.translation();
@@ -134,6 +139,12 @@ PlannerResult<GoalDecision> TeleopGoalSelector::select(const PlanningRequest& re
       c.status = CandidateStatus::kUnreachable;
     }
     c.score = std::isfinite(c.travel) ? -c.travel : -std::numeric_limits<double>::max();
+    // A driver goes where they can see first: waypoints in the free space the robot has mapped
+    // come before those beyond it (which the navigator may have no map of yet).
+    const grid::GridGeometry& seen = request.map->geometry;
+    const grid::CellIndex at = seen.cell_at(c.position);
+    const std::int8_t v = seen.contains(at) ? request.map->at(at) : grid::kUnknown;
+    if (!(v >= 0 && v <= options_.skeleton.free_threshold)) c.score -= kBeyondSeenPenalty;
     candidates.push_back(c);
   }
   GoalDecision d = finish_decision("teleop", std::move(candidates), 0.0);

@@ -84,6 +84,38 @@ TEST(TeleopTest, VisitsTheNearestUnvisitedWaypointUntilTheRouteIsComplete) {
   }
 }
 
+// A driver goes where they can see first: with only the west room mapped, the next waypoint
+// is in it even when one beyond the door is nearer.
+TEST(TeleopTest, WaypointsInTheMappedFreeSpaceComeFirst) {
+  const grid::OccupancyGrid world = two_rooms();
+  grid::OccupancyGrid seen = world;
+  for (int y = 0; y < seen.geometry.height; ++y) {
+    for (int x = 95; x < seen.geometry.width; ++x) seen.at({x, y}) = grid::kUnknown;
+  }
+  auto selector = teleop(world);
+  PlanningRequest r;
+  r.map = &seen;
+  r.robot = {4.6, 3.0, 0.0};
+  const std::vector<Eigen::Vector2d> captures = {{4.6, 3.0}};
+  r.captures = captures;
+  for (int step = 0; step < 3; ++step) {
+    auto d = selector->select(r);
+    ASSERT_TRUE(d.has_value() && d->goal.has_value());
+    bool east_waypoint_left = false;
+    for (const auto& c : d->candidates) {
+      east_waypoint_left |= c.status == CandidateStatus::kEligible && c.position.x() > 5.0;
+    }
+    ASSERT_TRUE(east_waypoint_left);
+    bool west_waypoint_left = false;
+    for (const auto& c : d->candidates) {
+      west_waypoint_left |= c.status == CandidateStatus::kEligible && c.position.x() < 5.0;
+    }
+    if (!west_waypoint_left) break;
+    EXPECT_LT(d->goal->position.x(), 5.0) << "step " << step;
+    r.robot = {d->goal->position.x(), d->goal->position.y(), 0.0};
+  }
+}
+
 TEST(TeleopTest, TheBuildingsMapIsRequiredAndReadStrictly) {
   auto none = TeleopGoalSelector::create(TeleopOptions{});
   ASSERT_FALSE(none.has_value());
