@@ -333,7 +333,7 @@ TEST(TableMarkdownTest, PutsThePaperBesideOursAndComparesThePlanners) {
   EXPECT_THAT(md, HasSubstr("Fig. 3"));
   // Trial 1 of the paper's CSQMI row: 8 panoramas there, 8.0 here over 4 seeds.
   EXPECT_THAT(md, HasSubstr("| 1 | CSQMI / csqmi | 8 | 8.0 [8.0, 8.0] | in Fig. 3 only | 3.75 ["));
-  EXPECT_THAT(md, HasSubstr("| 1 | teleoperation | no panoramas | not run |"));
+  EXPECT_THAT(md, HasSubstr("| 1 | teleoperation / teleop | no panoramas | not run |"));
   EXPECT_THAT(md, HasSubstr("| perch_office | all | csqmi | 8 |"));
   EXPECT_THAT(md, HasSubstr("time_budget 4"));
   EXPECT_THAT(md, HasSubstr("### csqmi vs frontier"));

@@ -148,8 +148,8 @@ void paper_section(std::string& out, std::span<const MissionResult> missions) {
         }
         out += fmt::format(
             "| {} | {} / {} | {} | {} | {} | {} | {} | {} |\n", paper.trial, paper_name, ours_label,
-            paper_panoramas, paper_objects,
-            format_mean_interval(mean_interval(values_of(sel, "panoramas")), 1),
+            paper_panoramas, format_mean_interval(mean_interval(values_of(sel, "panoramas")), 1),
+            paper_objects,
             format_mean_interval(mean_interval(values_of(sel, "objects_detected")), 2),
             format_mean_interval(mean_interval(values_of(sel, "objects_detected_iou")), 2),
             sel.size());
