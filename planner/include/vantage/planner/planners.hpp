@@ -1,8 +1,8 @@
 #pragma once
 // Goal selectors as plugins: each registers a name, the options it declares itself (a schema,
 // bound by the exploration manager under "<name>." for the chosen planner only) and a maker.
-// The planner module registers csqmi, frontier and nbv_lines; another module registers its
-// own from a plugin library (the build lists their names in <library>.planners, see
+// The planner module registers csqmi, frontier, teleop and nbv_lines; another module registers
+// its own from a plugin library (the build lists their names in <library>.planners, see
 // vantage/plugin_index.hpp in the framework), e.g. object-map planners:
 //
 //   VANTAGE_REGISTER_GOAL_SELECTORS(add_label_planners)
