@@ -122,29 +122,62 @@ PlannerResult<GoalDecision> TeleopGoalSelector::select(const PlanningRequest& re
   const grid::GridGeometry& g = map_.geometry;
   grid::CellIndex from = g.cell_at(robot);
   if (!skeleton_.in_region(from)) from = *skeleton_.start;
-  std::vector<grid::CellIndex> targets;
-  for (const Eigen::Vector2d& w : waypoints_) targets.push_back(g.cell_at(w));
-  const std::vector<float> travel = path_lengths(g, skeleton_.region, from, targets);
+  // Path lengths over the building's free region from the robot, to every cell.
+  const std::vector<float> travel = path_lengths(g, skeleton_.region, from);
+  const grid::GridGeometry& seen = request.map->geometry;
+  const auto seen_free = [&](const Eigen::Vector2d& p) {
+    const grid::CellIndex at = seen.cell_at(p);
+    const std::int8_t v = seen.contains(at) ? request.map->at(at) : grid::kUnknown;
+    return v >= 0 && v <= options_.skeleton.free_threshold;
+  };
+  // The cell where the shortest path from the robot to `target` leaves the mapped free space
+  // (the path walked back from the target, downhill in `travel`); the target when it does not.
+  const auto edge_of_seen = [&](grid::CellIndex target) {
+    std::vector<grid::CellIndex> path{target};
+    for (grid::CellIndex c = target; !(c == from);) {
+      grid::CellIndex next = c;
+      for (int dy = -1; dy <= 1; ++dy) {
+        for (int dx = -1; dx <= 1; ++dx) {
+          const grid::CellIndex n{c.x + dx, c.y + dy};
+          if (g.contains(n) && travel[g.linear(n)] < travel[g.linear(next)]) next = n;
+        }
+      }
+      if (next == c) break;
+      path.push_back(next);
+      c = next;
+    }
+    grid::CellIndex edge = target;
+    for (auto it = path.rbegin(); it != path.rend(); ++it) {
+      if (!seen_free(g.center(*it))) break;
+      edge = *it;
+    }
+    return edge;
+  };
   std::vector<Candidate> candidates;
   for (std::size_t i = 0; i < waypoints_.size(); ++i) {
     Candidate c;
-    c.position = waypoints_[i];
+    const grid::CellIndex target = g.cell_at(waypoints_[i]);
+    c.travel = travel[g.linear(target)];
+    // A driver goes where they can see: a waypoint beyond the free space the robot has mapped
+    // (which the navigator may have no map of yet) is approached by the edge of that space on
+    // the way to it, and comes after the waypoints already in it.
+    const bool beyond = !seen_free(waypoints_[i]);
+    grid::CellIndex goal = target;
+    if (beyond && std::isfinite(c.travel)) {
+      goal = edge_of_seen(target);
+      if (!(goal == from)) c.travel = travel[g.linear(goal)];
+    }
+    c.position = goal == from ? waypoints_[i] : g.center(goal);
     const Eigen::Vector2d to = c.position - robot;
     c.yaw = to.squaredNorm() > 0.0 ? std::atan2(to.y(), to.x()) : request.robot.yaw;
     c.gain = 1.0;
-    c.travel = travel[g.linear(targets[i])];
     c.group = static_cast<int>(i);
     c.status = exclusion_status(request, c.position, options_.exclusion);
     if (c.status == CandidateStatus::kEligible && !std::isfinite(c.travel)) {
       c.status = CandidateStatus::kUnreachable;
     }
     c.score = std::isfinite(c.travel) ? -c.travel : -std::numeric_limits<double>::max();
-    // A driver goes where they can see first: waypoints in the free space the robot has mapped
-    // come before those beyond it (which the navigator may have no map of yet).
-    const grid::GridGeometry& seen = request.map->geometry;
-    const grid::CellIndex at = seen.cell_at(c.position);
-    const std::int8_t v = seen.contains(at) ? request.map->at(at) : grid::kUnknown;
-    if (!(v >= 0 && v <= options_.skeleton.free_threshold)) c.score -= kBeyondSeenPenalty;
+    if (beyond) c.score -= kBeyondSeenPenalty;
     candidates.push_back(c);
   }
   GoalDecision d = finish_decision("teleop", std::move(candidates), 0.0);

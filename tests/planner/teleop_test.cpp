@@ -84,8 +84,8 @@ TEST(TeleopTest, VisitsTheNearestUnvisitedWaypointUntilTheRouteIsComplete) {
   }
 }
 
-// A driver goes where they can see first: with only the west room mapped, the next waypoint
-// is in it even when one beyond the door is nearer.
+// A driver goes where they can see first: with only the west room mapped, the waypoints in it
+// come before the way to those beyond the door, whatever their distances.
 TEST(TeleopTest, WaypointsInTheMappedFreeSpaceComeFirst) {
   const grid::OccupancyGrid world = two_rooms();
   grid::OccupancyGrid seen = world;
@@ -95,25 +95,53 @@ TEST(TeleopTest, WaypointsInTheMappedFreeSpaceComeFirst) {
   auto selector = teleop(world);
   PlanningRequest r;
   r.map = &seen;
-  r.robot = {4.6, 3.0, 0.0};
-  const std::vector<Eigen::Vector2d> captures = {{4.6, 3.0}};
+  r.robot = {3.8, 3.0, 0.0};
+  const std::vector<Eigen::Vector2d> captures = {{3.8, 3.0}};
   r.captures = captures;
   for (int step = 0; step < 3; ++step) {
     auto d = selector->select(r);
     ASSERT_TRUE(d.has_value() && d->goal.has_value());
-    bool east_waypoint_left = false;
+    // Candidates stand for waypoints (group: the waypoint's index).
+    const auto waypoint_x = [&](const Candidate& c) {
+      return selector->waypoints()[static_cast<std::size_t>(c.group)].x();
+    };
+    bool east_waypoint_left = false, west_waypoint_left = false;
     for (const auto& c : d->candidates) {
-      east_waypoint_left |= c.status == CandidateStatus::kEligible && c.position.x() > 5.0;
+      if (c.status != CandidateStatus::kEligible) continue;
+      east_waypoint_left |= waypoint_x(c) > 5.0;
+      west_waypoint_left |= waypoint_x(c) < 5.0;
     }
     ASSERT_TRUE(east_waypoint_left);
-    bool west_waypoint_left = false;
-    for (const auto& c : d->candidates) {
-      west_waypoint_left |= c.status == CandidateStatus::kEligible && c.position.x() < 5.0;
-    }
     if (!west_waypoint_left) break;
-    EXPECT_LT(d->goal->position.x(), 5.0) << "step " << step;
+    EXPECT_LT(waypoint_x(*d->goal), 5.0) << "step " << step;
     r.robot = {d->goal->position.x(), d->goal->position.y(), 0.0};
   }
+}
+
+// A waypoint beyond the mapped free space is approached by the edge of that space on the way:
+// with only the west room mapped and its waypoints visited, the goal is at the door.
+TEST(TeleopTest, AWaypointBeyondTheMappedSpaceIsApproachedByItsEdge) {
+  const grid::OccupancyGrid world = two_rooms();
+  grid::OccupancyGrid seen = world;
+  for (int y = 0; y < seen.geometry.height; ++y) {
+    for (int x = 100; x < seen.geometry.width; ++x) seen.at({x, y}) = grid::kUnknown;
+  }
+  auto selector = teleop(world);
+  PlanningRequest r;
+  r.map = &seen;
+  r.robot = {2.0, 3.0, 0.0};
+  std::vector<Eigen::Vector2d> captures = {{2.0, 3.0}};
+  r.captures = captures;
+  ASSERT_TRUE(selector->select(r).has_value());
+  for (const auto& w : selector->waypoints()) {
+    if (w.x() < 5.0) captures.push_back(w);
+  }
+  r.captures = captures;
+  auto d = selector->select(r);
+  ASSERT_TRUE(d.has_value() && d->goal.has_value()) << (d ? d->reason : d.error().message);
+  EXPECT_GT(d->goal->position.x(), 4.5);
+  EXPECT_LT(d->goal->position.x(), 5.0 + 1e-9) << "not beyond what was mapped";
+  EXPECT_NEAR(d->goal->position.y(), 3.0, 0.6) << "at the door";
 }
 
 TEST(TeleopTest, TheBuildingsMapIsRequiredAndReadStrictly) {

@@ -50,7 +50,8 @@ class TeleopGoalSelector final : public GoalSelector {
   std::string_view name() const override { return "teleop"; }
   /// Candidates are the route's waypoints (gain 1); the nearest by path on the building's map
   /// that is eligible is the goal (score = -travel), those in free space of the request's map
-  /// (what the robot has mapped) before those beyond it. The waypoints are laid out on the first
+  /// (what the robot has mapped) before those beyond it; a waypoint beyond it is approached by
+  /// the cell where the path to it leaves the mapped free space. The waypoints are laid out on the first
   /// call, from the robot's position then. Every waypoint visited or excluded: outcome
   /// information_exhausted ("route complete").
   PlannerResult<GoalDecision> select(const PlanningRequest& request) override;
