@@ -221,24 +221,41 @@ Panorama ring_panorama(double yaw, int frames) {
   return p;
 }
 
-TEST(AngleGridMapperTest, PanoramaHorizonIsInsertedFromItsCentre) {
-  auto context = testing::make_context();
-  auto mapper = make_mapper(context, {{"use_scan", false}, {"footprint_radius", 0.0}});
-  ASSERT_TRUE(mapper);
-  Node source("source", testing::sim_node_options(context));
-  auto publisher = source.create_publisher<vantage_msgs::msg::Panorama>(
-      "/panorama", QoS{}.reliable().keep_last(4));
-  SimulationExecutor executor({.clock_publish_period = Duration(0)}, context);
-  executor.add_node(*mapper);
-  executor.add_node(source);
+/// A mapper (without footprint clearing) and a node that publishes panoramas to it.
+struct PanoramaFeed {
+  explicit PanoramaFeed(testing::Parameters parameters)
+      : context(testing::make_context()),
+        mapper(make_mapper(context, std::move(parameters))),
+        source("source", testing::sim_node_options(context)),
+        publisher(source.create_publisher<vantage_msgs::msg::Panorama>(
+            "/panorama", QoS{}.reliable().keep_last(4))),
+        executor({.clock_publish_period = Duration(0)}, context) {
+    if (mapper) executor.add_node(*mapper);
+    executor.add_node(source);
+  }
+  /// Publishes `p` and runs until the mapper has taken it.
+  void insert(const Panorama& p) {
+    auto msg = convert::to_message(p, 5);
+    ASSERT_TRUE(msg);
+    publisher->publish(std::move(*msg));
+    executor.run_until(executor.now() + from_seconds(0.1));
+  }
 
+  std::shared_ptr<Context> context;
+  std::unique_ptr<AngleGridMapper> mapper;
+  Node source;
+  std::shared_ptr<Publisher<vantage_msgs::msg::Panorama>> publisher;
+  SimulationExecutor executor;
+};
+
+TEST(AngleGridMapperTest, PanoramaHorizonIsInsertedFromItsCentre) {
+  PanoramaFeed feed({{"use_scan", false}, {"footprint_radius", 0.0}});
+  ASSERT_TRUE(feed.mapper);
   // A panorama at (1.05, 2.05) facing -x, seeing a circular wall 2 m away all around: with 720
   // columns and 4 columns per beam, beam i of its planar scan travels at 1 + 2 i degrees.
-  auto msg = convert::to_message(ring_panorama(std::numbers::pi, 72), 5);
-  ASSERT_TRUE(msg);
-  publisher->publish(std::move(*msg));
-  executor.run_until(Time::from_seconds(0.1));
+  feed.insert(ring_panorama(std::numbers::pi, 72));
 
+  const AngleGridMapper* mapper = feed.mapper.get();
   const AngleGrid& grid = *mapper->grid();
   EXPECT_EQ(mapper->panoramas_inserted(), 1u);
   const auto end = [](double degrees) {
@@ -263,21 +280,11 @@ TEST(AngleGridMapperTest, PanoramaHorizonIsInsertedFromItsCentre) {
 TEST(AngleGridMapperTest, PanoramaWeighsAsMuchAsTheFramesThatSawEachDirection) {
   for (const int frames : {72, 6}) {
     SCOPED_TRACE(frames);
-    auto context = testing::make_context();
-    auto mapper = make_mapper(context, {{"footprint_radius", 0.0}});
-    ASSERT_TRUE(mapper);
-    Node source("source", testing::sim_node_options(context));
-    auto publisher = source.create_publisher<vantage_msgs::msg::Panorama>(
-        "/panorama", QoS{}.reliable().keep_last(4));
-    SimulationExecutor executor({.clock_publish_period = Duration(0)}, context);
-    executor.add_node(*mapper);
-    executor.add_node(source);
-    auto msg = convert::to_message(ring_panorama(0.0, frames), 5);
-    ASSERT_TRUE(msg);
-    publisher->publish(std::move(*msg));
-    executor.run_until(Time::from_seconds(0.1));
+    PanoramaFeed feed({{"footprint_radius", 0.0}});
+    ASSERT_TRUE(feed.mapper);
+    feed.insert(ring_panorama(0.0, frames));
 
-    const AngleGrid& grid = *mapper->grid();
+    const AngleGrid& grid = *feed.mapper->grid();
     const float free = grid.log_odds(grid.cell_at({2.05, 2.05}), 0);
     const float wall = grid.log_odds(grid.cell_at({3.05, 2.06}), 0);
     if (frames == 72) {

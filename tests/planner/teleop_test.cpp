@@ -24,6 +24,16 @@ std::unique_ptr<TeleopGoalSelector> teleop(const grid::OccupancyGrid& map, doubl
   return std::move(*s);
 }
 
+/// The two rooms as mapped while only the west room has been seen: unknown from cell column
+/// `first_unseen` on (95: the door's west side, 100: its middle).
+grid::OccupancyGrid west_room_seen(const grid::OccupancyGrid& world, int first_unseen) {
+  grid::OccupancyGrid seen = world;
+  for (int y = 0; y < seen.geometry.height; ++y) {
+    for (int x = first_unseen; x < seen.geometry.width; ++x) seen.at({x, y}) = grid::kUnknown;
+  }
+  return seen;
+}
+
 TEST(TeleopTest, RouteCoversTheSkeletonOfTheBuildingsMap) {
   const grid::OccupancyGrid map = two_rooms();
   auto builder = SkeletonBuilder::create({});
@@ -88,10 +98,7 @@ TEST(TeleopTest, VisitsTheNearestUnvisitedWaypointUntilTheRouteIsComplete) {
 // come before the way to those beyond the door, whatever their distances.
 TEST(TeleopTest, WaypointsInTheMappedFreeSpaceComeFirst) {
   const grid::OccupancyGrid world = two_rooms();
-  grid::OccupancyGrid seen = world;
-  for (int y = 0; y < seen.geometry.height; ++y) {
-    for (int x = 95; x < seen.geometry.width; ++x) seen.at({x, y}) = grid::kUnknown;
-  }
+  const grid::OccupancyGrid seen = west_room_seen(world, 95);
   auto selector = teleop(world);
   PlanningRequest r;
   r.map = &seen;
@@ -122,10 +129,7 @@ TEST(TeleopTest, WaypointsInTheMappedFreeSpaceComeFirst) {
 // with only the west room mapped and its waypoints visited, the goal is at the door.
 TEST(TeleopTest, AWaypointBeyondTheMappedSpaceIsApproachedByItsEdge) {
   const grid::OccupancyGrid world = two_rooms();
-  grid::OccupancyGrid seen = world;
-  for (int y = 0; y < seen.geometry.height; ++y) {
-    for (int x = 100; x < seen.geometry.width; ++x) seen.at({x, y}) = grid::kUnknown;
-  }
+  const grid::OccupancyGrid seen = west_room_seen(world, 100);
   auto selector = teleop(world);
   PlanningRequest r;
   r.map = &seen;
