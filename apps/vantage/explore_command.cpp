@@ -6,7 +6,6 @@
 #include <optional>
 
 #include <fmt/format.h>
-#include <yaml-cpp/yaml.h>
 
 #include <vantage/container.hpp>
 #include <vantage/convert/geometry.hpp>
@@ -346,30 +345,21 @@ int explore_command(const std::vector<std::string>& argv) {
        given("--detector")},
   };
   for (const auto& setting : settings) apply(*composition, setting);
-  // Teleoperation follows a route over the building's own map: the world's.
+  // The world (SimWorld reports a bad one itself): its map for map.png, where what was not seen
+  // is drawn lightly, and for teleoperation, whose route goes over the building's own map.
+  std::optional<sim::World> world;
+  if (auto folder = sim::find_world(s.world, config_dir() / "worlds")) {
+    if (auto loaded = sim::World::load(*folder, s.trial)) world = std::move(*loaded);
+  }
+  if (world) record.world_map = world->map();
   if (s.planner == "teleop") {
-    auto folder = sim::find_world(s.world, config_dir() / "worlds");
-    if (!folder) throw UsageError("--world " + s.world + ": " + folder.error().message);
-    std::filesystem::path map = *folder / "map.yaml";
-    if (std::filesystem::exists(*folder / "world.yaml")) {
-      try {
-        const YAML::Node world = YAML::LoadFile((*folder / "world.yaml").string());
-        if (world["map"]) map = *folder / world["map"].as<std::string>();
-      } catch (const YAML::Exception& e) {
-        throw CommandError((*folder / "world.yaml").string() + ": " + e.what());
-      }
-    }
+    if (!world) throw UsageError("--planner teleop: the world '" + s.world + "' could not be read");
     apply(*composition, {"vantage::planner::ExplorationManagerNode", "teleop.world_map",
-                         ParameterValue(map.string()), given("--planner teleop")});
+                         ParameterValue(world->map_file().string()), given("--planner teleop")});
   }
   for (const auto& p : args.values("-p")) apply_node_parameter(*composition, p);
   composition->global_parameters.push_back(
       {"output_directory", ParameterValue(output_directory), given("--out")});
-
-  // The world's map, to draw what was not seen in map.png (SimWorld reports a bad world itself).
-  if (auto folder = sim::find_world(s.world, config_dir() / "worlds")) {
-    if (auto world = sim::World::load(*folder, s.trial)) record.world_map = world->map();
-  }
 
   ContextOptions context_options;
   context_options.enable_dds = args.flag("--dds");

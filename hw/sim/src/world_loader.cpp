@@ -348,6 +348,7 @@ SimResult<World> World::load(const std::filesystem::path& folder, int placement)
   if (!world) return world;
   world->placement_ = placement;
   world->placement_count_ = objects.placement_count;
+  world->map_file_ = fs::absolute(map_path);
   return world;
 }
 

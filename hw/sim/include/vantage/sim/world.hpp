@@ -73,6 +73,8 @@ class World {
   const std::optional<Pose2>& start_pose() const { return start_; }
   int placement() const { return placement_; }
   int placement_count() const { return placement_count_; }
+  /// The map file a loaded world was read from (empty for a world built from parts).
+  const std::filesystem::path& map_file() const { return map_file_; }
 
   /// A wall cell: occupied or unknown in the map, or outside it.
   bool solid(grid::CellIndex c) const {
@@ -137,6 +139,7 @@ class World {
   std::optional<Pose2> start_;
   int placement_ = 1;
   int placement_count_ = 1;
+  std::filesystem::path map_file_;
   // Objects per cell (compressed rows): the objects whose footprint box overlaps cell i are
   // object_ids_[object_offsets_[i] .. object_offsets_[i + 1]).
   std::vector<std::uint32_t> object_offsets_;
