@@ -30,7 +30,7 @@ if(TARGET vantage_sim AND TARGET vantage_perception_convert AND TARGET vantage_p
   target_sources(vantage PRIVATE vantage/explore_command.cpp vantage/mission_report.cpp
     vantage/eval_command.cpp)
   target_link_libraries(vantage PRIVATE vantage::convert vantage::perception_convert
-    vantage::fusion vantage::grid vantage::eval vantage::planner opencv_imgproc opencv_imgcodecs)
+    vantage::fusion vantage::grid vantage::eval vantage::planner vantage::tf opencv_imgproc opencv_imgcodecs)
   target_compile_definitions(vantage PRIVATE VANTAGE_WITH_EXPLORE)
   add_dependencies(vantage vantage_mapping_components vantage_planner_components
     vantage_perception_components)

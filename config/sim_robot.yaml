@@ -31,8 +31,21 @@ components:
       # SLAM's map frame starts at the odom frame: with odometry starting at the start pose,
       # the map is in world coordinates and comparable with the ground truth.
       odometry: {start_at_world_pose: true}
+      # The Xtion streams 30 Hz; a panorama stitches a frame every 5 degrees of its 0.25 rad/s
+      # turn (one in 4 at 10 Hz, one in 11 at 30 Hz), and rendering the frames in between is
+      # most of the simulated camera's cost. 10 Hz is what a driver's frame skip would give.
+      camera: {rate: 10.0}
   - class: vantage::mapping::Slam
     name: slam
+    parameters:
+      # The UTM-30LX's 1081 beams are 0.25 degrees apart, four to a 5 cm cell at 3 m: matching
+      # every third beam localises as well or better (the likelihood of 1081 correlated beams is
+      # overconfident) at a third of the cost; every beam still goes into the map. A turn in
+      # place is matched every radian rather than every half: a panorama turn gives the 270
+      # degree laser little new, and the matches of each turn were the largest cost of a
+      # mission. BENCHMARKS.md, "Mission speed", has the measurements.
+      lskip: 2
+      angularUpdate: 1.0
   - class: vantage::mapping::AngleGridMapper
     name: angle_grid_mapper
     parameters:

@@ -1,6 +1,7 @@
 // vantage explore: the simulated exploration mission, as fast as the machine allows.
 
 #include <chrono>
+#include <deque>
 #include <cstdio>
 #include <filesystem>
 #include <optional>
@@ -15,6 +16,8 @@
 #include <vantage/perception/convert/detection.hpp>
 #include <vantage/sim/world.hpp>
 #include <vantage/sim/world_catalog.hpp>
+#include <vantage/tf/transform_buffer.hpp>
+#include <vantage/tf/transform_listener.hpp>
 
 #include "cli.hpp"
 #include "mission_report.hpp"
@@ -184,9 +187,11 @@ class MissionRecorder {
     options.context = context;
     options.parameter_overrides = {{"use_sim_time", ParameterValue(true), "vantage explore"}};
     node_ = std::make_unique<Node>("mission_recorder", options);
+    listener_ = std::make_unique<tf::TransformListener>(*node_, buffer_);
     odom_ = node_->create_subscription<nav_msgs::msg::Odometry>(
         "ground_truth/odom", QoS::sensor_data(), [this](const nav_msgs::msg::Odometry& m) {
           const Pose2 p = convert::to_pose2(m.pose().pose());
+          sample_localization(convert::from_msg(m.header().stamp()), p);
           // Keep the path light: a pose every 5 cm or 0.1 rad of travel.
           if (!record_.path.empty()) {
             const Pose2& last = record_.path.back();
@@ -261,6 +266,32 @@ class MissionRecorder {
 
  private:
   static constexpr double kTimelinePeriodS = 10.0;
+  static constexpr double kLocalizationPeriodS = 1.0;
+  // SLAM's map -> odom reaches /tf a little after the scan it comes from: a truth sample waits
+  // this long for the estimate at its time.
+  static constexpr double kLocalizationWaitS = 2.0;
+
+  // Compares SLAM's pose of base_link in `map` with the ground truth, once a second. The
+  // error includes the drift of SLAM's map against the world: objects are placed in that map.
+  void sample_localization(Time stamp, const Pose2& truth) {
+    if (!last_truth_stamp_ || to_seconds(stamp - *last_truth_stamp_) >= kLocalizationPeriodS) {
+      pending_truth_.emplace_back(stamp, truth);
+      last_truth_stamp_ = stamp;
+    }
+    while (!pending_truth_.empty()) {
+      const auto& [t, pose] = pending_truth_.front();
+      const auto estimate = buffer_.lookup_pose2("map", "base_link", t);
+      if (estimate) {
+        record_.localization_errors_m.push_back(
+            (estimate->translation() - pose.translation()).norm());
+        record_.localization_yaw_errors_rad.push_back(
+            std::abs(angle_diff(estimate->yaw, pose.yaw)));
+      } else if (to_seconds(stamp - t) < kLocalizationWaitS) {
+        break;
+      }
+      pending_truth_.pop_front();
+    }
+  }
 
   MissionRecord& record_;
   ProgressLine progress_;
@@ -268,6 +299,10 @@ class MissionRecorder {
   std::unique_ptr<Node> node_;
   Executor* executor_ = nullptr;
   bool finished_ = false;
+  tf::TransformBuffer buffer_;
+  std::unique_ptr<tf::TransformListener> listener_;
+  std::deque<std::pair<Time, Pose2>> pending_truth_;
+  std::optional<Time> last_truth_stamp_;
   std::shared_ptr<Subscription<nav_msgs::msg::Odometry>> odom_;
   std::shared_ptr<Subscription<vantage_msgs::msg::ExplorationStatus>> status_;
   std::shared_ptr<Subscription<vantage_msgs::msg::ExplorationDecision>> decisions_;

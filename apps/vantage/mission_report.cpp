@@ -1,5 +1,6 @@
 #include "mission_report.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <system_error>
@@ -206,6 +207,19 @@ std::string summary_json(const MissionRecord& r, const perception::EvaluationRes
   out += fmt::format("  \"budget_s\": {},\n", number(r.budget_s));
   out += fmt::format("  \"stop_reason\": {},\n  \"stop_detail\": {},\n  \"collisions\": {},\n",
                      json_quote(r.stop_reason), json_quote(r.stop_detail), r.collisions);
+  const auto rms = [](const std::vector<double>& v) {
+    double sum = 0.0;
+    for (const double x : v) sum += x * x;
+    return v.empty() ? 0.0 : std::sqrt(sum / static_cast<double>(v.size()));
+  };
+  const auto max = [](const std::vector<double>& v) {
+    return v.empty() ? 0.0 : *std::max_element(v.begin(), v.end());
+  };
+  out += fmt::format(
+      "  \"localization_samples\": {},\n  \"localization_rms_m\": {},\n  "
+      "\"localization_max_m\": {},\n  \"localization_rms_yaw_rad\": {},\n",
+      r.localization_errors_m.size(), number(rms(r.localization_errors_m)),
+      number(max(r.localization_errors_m)), number(rms(r.localization_yaw_errors_rad)));
   out += "  \"captures\": [";
   for (std::size_t i = 0; i < r.captures.size(); ++i) {
     const MissionCapture& c = r.captures[i];

@@ -65,6 +65,10 @@ struct MissionRecord {
   std::vector<perception::GroundTruthObject> truth;
   double budget_s = 0.0;                 ///< the mission's time budget, simulated seconds
   std::vector<TimelineSample> timeline;  ///< every 10 s and at each capture's end
+  /// SLAM's pose of base_link in `map` against the ground truth, once a second of simulated
+  /// time: translation error (metres) and absolute yaw error (radians).
+  std::vector<double> localization_errors_m;
+  std::vector<double> localization_yaw_errors_rad;
 };
 
 /// The record's figures now (explored area of its map, objects found among its fused objects).
@@ -81,7 +85,8 @@ enum class ReportError { kWrite };
 /// Writes summary.json, angle_grid.pgm/.yaml, map.png, path.txt and objects.json into `folder`
 /// (created if missing). summary.json: world, trial, planner, bins, seed, detector, panoramas,
 /// path_length_m, explored_area_m2, sim_time_s, wall_time_s, budget_s, stop_reason, stop_detail,
-/// collisions, captures [{id, x, y, yaw, time_s}], objects_in_world, objects_detected (fused
+/// collisions, localization_samples, localization_rms_m, localization_max_m,
+/// localization_rms_yaw_rad (SLAM against the ground truth), captures [{id, x, y, yaw, time_s}], objects_in_world, objects_detected (fused
 /// objects matching a ground-truth object: the same class, and 3D IoU >= 0.25 or the fused
 /// centre within 0.25 m of the ground-truth box; one-to-one), matching, false_objects
 /// (fused objects matching none), precision, recall, the same by 3D IoU >= 0.25 alone

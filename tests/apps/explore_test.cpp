@@ -46,6 +46,11 @@ TEST(ExploreCommandTest, ShortMissionWritesTheRunFolder) {
   EXPECT_LE(s["timeline"][0]["time_s"].as<double>(), 10.0);
   EXPECT_EQ(s["budget_s"].as<double>(), 75.0);
   EXPECT_EQ(s["collisions"].as<int>(), 0);
+  // SLAM against the ground truth, once a second: a short mission stays within a few cm.
+  EXPECT_GE(s["localization_samples"].as<int>(), 70);
+  EXPECT_LT(s["localization_rms_m"].as<double>(), 0.1);
+  EXPECT_LE(s["localization_rms_m"].as<double>(), s["localization_max_m"].as<double>());
+  EXPECT_LT(s["localization_rms_yaw_rad"].as<double>(), 0.05);
   EXPECT_EQ(s["objects_in_world"].as<int>(), 5);
   EXPECT_EQ(s["objects"].size(), 5u);
   for (const char* file : {"map.png", "angle_grid.yaml", "angle_grid.pgm", "map.yaml", "map.pgm",

@@ -1,5 +1,6 @@
 #include "mission_report.hpp"
 
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <numbers>
@@ -56,6 +57,8 @@ MissionRecord two_room_mission() {
   add_path_pose(r, {3.0, 4.0, std::numbers::pi / 2});
   r.captures = {{1, {0.0, 0.0, 0.0}, 30.0}, {2, {3.0, 4.0, 1.0}, 95.5}};
   r.collisions = 1;
+  r.localization_errors_m = {0.0, 0.03, 0.04};
+  r.localization_yaw_errors_rad = {0.0, 0.02, 0.0};
   r.stop_reason = "information_exhausted";
   r.sim_time_s = 120.0;
   r.wall_time_s = 9.5;
@@ -95,6 +98,10 @@ TEST(MissionReportTest, SummaryCountsMatchedMissedAndFalseObjects) {
   EXPECT_DOUBLE_EQ(s["explored_area_m2"].as<double>(), 3.0);
   EXPECT_EQ(s["stop_reason"].as<std::string>(), "information_exhausted");
   EXPECT_EQ(s["collisions"].as<int>(), 1);
+  EXPECT_EQ(s["localization_samples"].as<int>(), 3);
+  EXPECT_NEAR(s["localization_rms_m"].as<double>(), std::sqrt((0.0009 + 0.0016) / 3.0), 1e-6);
+  EXPECT_DOUBLE_EQ(s["localization_max_m"].as<double>(), 0.04);
+  EXPECT_NEAR(s["localization_rms_yaw_rad"].as<double>(), std::sqrt(0.0004 / 3.0), 1e-6);
   ASSERT_EQ(s["captures"].size(), 2u);
   EXPECT_DOUBLE_EQ(s["captures"][1]["time_s"].as<double>(), 95.5);
   // chair by IoU, the thin TV by its centre; the bed was fused as a couch: a false object and a

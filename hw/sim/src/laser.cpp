@@ -3,6 +3,8 @@
 #include <limits>
 #include <numbers>
 
+#include <Eigen/Geometry>
+
 #include <vantage/base/options.hpp>
 #include <vantage/sim/laser.hpp>
 
@@ -59,6 +61,14 @@ SimResult<void> LaserOptions::validate() const {
   return {};
 }
 
+Laser::Laser(LaserOptions options) : options_(std::move(options)) {
+  beam_directions_.reserve(static_cast<std::size_t>(options_.beams));
+  for (int i = 0; i < options_.beams; ++i) {
+    const double a = options_.angle_min + i * options_.angle_increment;
+    beam_directions_.emplace_back(std::cos(a), std::sin(a));
+  }
+}
+
 SimResult<Laser> Laser::create(LaserOptions options) {
   if (auto ok = options.validate(); !ok) return std::unexpected(ok.error());
   return Laser(std::move(options));
@@ -89,9 +99,9 @@ PlanarScan Laser::scan_impl(const World& world, const Pose2& base_pose, Time sta
   std::normal_distribution<double> unit(0.0, 1.0);
   constexpr float kInf = std::numeric_limits<float>::infinity();
   constexpr float kNaN = std::numeric_limits<float>::quiet_NaN();
+  const Eigen::Rotation2Dd to_world(sensor.yaw);
   for (int i = 0; i < o.beams; ++i) {
-    const double a = sensor.yaw + o.angle_min + i * o.angle_increment;
-    const Eigen::Vector2d dir(std::cos(a), std::sin(a));
+    const Eigen::Vector2d dir = to_world * beam_directions_[static_cast<std::size_t>(i)];
     const RayHit hit = world.cast(origin, dir, o.range_max, o.mount.z);
     float range;
     if (!hit.hit()) {

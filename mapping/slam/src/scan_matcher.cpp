@@ -92,8 +92,8 @@ PreparedScan prepare_scan(const PlanarScan& scan, const Pose2& laser_mount,
     const Eigen::Vector2d dir(std::cos(phi), std::sin(phi));
     const double d = std::min(r, options.max_urange);
     out.rays.push_back({out.origin + d * dir, r < options.max_urange});
-    if (r <= options.max_urange) {
-      out.match.push_back({out.origin + r * dir, i % stride == 0});
+    if (r <= options.max_urange && i % stride == 0) {
+      out.match.push_back({out.origin + r * dir});
     }
   }
   return out;
@@ -202,7 +202,7 @@ ScanMatcher::Evaluation ScanMatcher::evaluate_impl(const TileMap& map, const Pre
       }
     }
     if constexpr (kLikelihood) {
-      if (beam.likelihood) e.log_likelihood += found ? likelihood_gain * best : no_hit;
+      e.log_likelihood += found ? likelihood_gain * best : no_hit;
     }
   }
   return e;

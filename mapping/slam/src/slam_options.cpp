@@ -72,7 +72,7 @@ const options::Schema<SlamOptions>& SlamOptions::schema() {
         .add("iterations", &O::iterations, {0, 30}, "", "Step halvings of the matcher")
         .add("lsigma", &O::lsigma, {1e-6, kBig}, "", "Beam likelihood sigma")
         .add("ogain", &O::ogain, {1e-6, kBig}, "", "Gain smoothing the weights")
-        .add("lskip", &O::lskip, {0, 1000}, "", "Use every (lskip+1)-th beam for weights")
+        .add("lskip", &O::lskip, {0, 1000}, "", "Match every (lskip+1)-th beam (score and likelihood)")
         .add("minimumScore", &O::minimum_score, {0.0, kBig}, "",
              "Below this score the match failed: use odometry")
         // Motion model.

@@ -9,6 +9,9 @@
 #include <numbers>
 #include <random>
 #include <string>
+#include <vector>
+
+#include <Eigen/Core>
 
 #include <vantage/base/options_fwd.hpp>
 #include <vantage/base/planar_scan.hpp>
@@ -52,10 +55,11 @@ class Laser {
   PlanarScan exact_scan(const World& world, const Pose2& base_pose, Time stamp) const;
 
  private:
-  explicit Laser(LaserOptions options) : options_(std::move(options)) {}
+  explicit Laser(LaserOptions options);
   PlanarScan scan_impl(const World& world, const Pose2& base_pose, Time stamp,
                        std::mt19937_64* rng) const;
   LaserOptions options_;
+  std::vector<Eigen::Vector2d> beam_directions_;  ///< unit vectors, laser frame
 };
 
 }  // namespace vantage::sim

@@ -28,26 +28,27 @@ namespace vantage::slam {
 /// A scan in the robot (base) frame, ready for matching and integration.
 struct PreparedScan {
   struct MatchBeam {
-    Eigen::Vector2d end;     ///< end point, metres, base frame
-    bool likelihood = true;  ///< counts in the likelihood (lskip)
+    Eigen::Vector2d end;  ///< end point, metres, base frame
   };
   struct Ray {
     Eigen::Vector2d end;  ///< end point (cropped at max_urange), metres, base frame
     bool hit = false;     ///< the beam ended here (not cropped)
   };
   Eigen::Vector2d origin{0.0, 0.0};  ///< laser position, base frame
-  std::vector<MatchBeam> match;      ///< beams with a return within max_urange
+  std::vector<MatchBeam> match;      ///< every (lskip + 1)-th beam with a return within max_urange
   std::vector<Ray> rays;             ///< beams integrated into the map
 };
 
 struct PrepareOptions {
   double max_range = 80.0;   ///< beams beyond (and beams without return) are ignored
   double max_urange = 80.0;  ///< beams are cropped here
-  int lskip = 0;
+  int lskip = 0;             ///< beams skipped between two matched beams (by beam index)
 };
 
 /// Converts a scan in the laser frame, mounted at `laser_mount` in the base frame. NaN, zero,
-/// below-range_min and beyond-max_range readings are dropped.
+/// below-range_min and beyond-max_range readings are dropped. As in GMapping, only every
+/// (lskip + 1)-th beam (counting all beams, valid or not) is matched, for the score and the
+/// likelihood alike; every valid beam is integrated into the map.
 PreparedScan prepare_scan(const PlanarScan& scan, const Pose2& laser_mount,
                           const PrepareOptions& options);
 

@@ -79,7 +79,7 @@ struct SlamOptions {
   double lsigma =
       0.075;           ///< likelihood: a beam contributes -d^2 / lsigma (unmatched: -0.5 / lsigma)
   double ogain = 3.0;  ///< weights are exp(sum of log-likelihoods / (ogain * particles))
-  int lskip = 0;       ///< use every (lskip + 1)-th beam for the likelihood
+  int lskip = 0;       ///< match every (lskip + 1)-th beam (score and likelihood)
   double minimum_score = 0.0;  ///< below this score the match failed: fall back to odometry
 
   // Motion model, GMapping's formulation: for an odometry increment (dx, dy, dtheta) in the
