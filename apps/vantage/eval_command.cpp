@@ -56,9 +56,12 @@ Ctrl-C stops the running missions and writes the results of those that finished.
   --worlds W1,W2        shipped worlds or world folders (perch_office)
   --planners P1,P2      csqmi, frontier, nbv_lines, nbv_labels, nbv_combined (csqmi,frontier)
   --trials T1,T2        the worlds' object placements (every placement of each world)
-  --seeds N             seeds 1..N of each mission (5)
+  --seeds N             seeds 1..N of each mission (2)
   --bins B1,B2          angular bins of the angle grid (4)
-  --budget-s S          mission time budget in simulated seconds (900)
+  --budget-s S          mission time budget in simulated seconds, a safety net: missions
+                        end by themselves when the planner is done (2400)
+  --compare-at S        also table and compare the figures every mission had at this
+                        simulated time, a comparison at equal mission time (900; 0 = none)
   --detector NAME       sim, saliency or dnn (explore's default: sim)
   -p NODE.KEY:=VALUE    a parameter for every mission (see vantage explore --help)
   --jobs J              missions at a time (the number of cores)
@@ -175,7 +178,8 @@ std::string last_line(const std::filesystem::path& log) {
 
 struct Plan {
   std::vector<eval::MissionKey> keys;  // in the order of results.csv
-  double budget_s = 900.0;
+  double budget_s = 2400.0;
+  std::optional<double> compare_at_s;
   std::optional<std::string> detector;
   std::vector<std::string> parameters;  // -p
   std::filesystem::path out;
@@ -256,12 +260,18 @@ Plan make_plan(const Args& args) {
   const std::int64_t seeds =
       args.value("--seeds")
           ? parse_integer("--seeds", *args.value("--seeds"), *args.value("--seeds"), 1, 100000)
-          : 5;
-  plan.budget_s = args.number("--budget-s", 900.0);
+          : 2;
+  plan.budget_s = args.number("--budget-s", 2400.0);
   if (!(plan.budget_s > 0.0)) {
     throw UsageError(fmt::format("--budget-s takes a positive number of seconds, got '{}'",
                                  args.value("--budget-s").value_or("")));
   }
+  const double compare_at = args.number("--compare-at", 900.0);
+  if (!(compare_at >= 0.0)) {
+    throw UsageError(fmt::format("--compare-at takes a time in seconds (0 = none), got '{}'",
+                                 args.value("--compare-at").value_or("")));
+  }
+  if (compare_at > 0.0) plan.compare_at_s = compare_at;
   const unsigned cores = std::max(1u, std::thread::hardware_concurrency());
   plan.jobs = static_cast<int>(args.value("--jobs") ? parse_integer("--jobs", *args.value("--jobs"),
                                                                     *args.value("--jobs"), 1, 1024)
@@ -482,7 +492,7 @@ std::string outcome_text(const eval::Summary& s) {
 int eval_command(const std::vector<std::string>& argv) {
   const Args args(argv,
                   {"--worlds", "--planners", "--trials", "--seeds", "--bins", "--jobs", "--out",
-                   "--budget-s", "--detector", "-p"},
+                   "--budget-s", "--compare-at", "--detector", "-p"},
                   {"--force"});
   if (args.help()) {
     std::fputs(kEvalHelp, stdout);
@@ -527,6 +537,7 @@ int eval_command(const std::vector<std::string>& argv) {
       if (auto s = earlier_run(out / "runs" / r.name, settings_text(arguments[i]), r.key)) {
         r.ok = r.resumed = true;
         r.summary = std::move(*s);
+        if (plan.compare_at_s) eval::add_figures_at(r.summary, *plan.compare_at_s);
         progress.counted(true, true);
         continue;
       }
@@ -592,6 +603,7 @@ int eval_command(const std::vector<std::string>& argv) {
         } else {
           r.ok = true;
           r.summary = std::move(*s);
+          if (plan.compare_at_s) eval::add_figures_at(r.summary, *plan.compare_at_s);
         }
         progress.counted(r.ok, false);
         progress.finished_run();
@@ -627,6 +639,7 @@ int eval_command(const std::vector<std::string>& argv) {
   auto plots = eval::write_plots(results, out / "plots");
   if (!plots) throw CommandError(plots.error().message);
   eval::TableContext context;
+  context.compare_at_s = plan.compare_at_s;
   context.command = "vantage eval";
   for (const auto& a : argv) context.command += " " + shell_quote(a);
   for (const auto& p : *plots) {

@@ -73,7 +73,11 @@ TEST(EvalCommandTest, TinyGridWritesResultsTableAndPlotsAndResumes) {
   EXPECT_THAT(table, HasSubstr("CSQMI 8, 9, 8, 8; frontier 5, 6, 6, 6"));
   EXPECT_THAT(table, HasSubstr("| 1 | CSQMI / csqmi | 8 |"));
   EXPECT_THAT(table, HasSubstr("### csqmi vs frontier"));
-  EXPECT_THAT(table, HasSubstr("| perch_office | 4 | 1 | lenient | 1 |"));
+  EXPECT_THAT(table, HasSubstr("| perch_office | 4 | 1 | lenient, at the end | 1 |"));
+  // The default comparison time, beyond this 60 s budget: the missions' last figures.
+  EXPECT_THAT(csv[0], HasSubstr(",objects_detected_at_900s,objects_detected_iou_at_900s,"));
+  EXPECT_THAT(table, HasSubstr("| perch_office | 4 | 1 | strict, at 900 s | 1 |"));
+  EXPECT_THAT(table, HasSubstr("| found at 900 s (lenient) |"));
 
   for (const char* plot : {"objects_by_trial", "panoramas_by_trial", "objects_vs_distance",
                            "objects_vs_time", "panoramas_vs_time", "area_vs_time"}) {
@@ -130,6 +134,7 @@ TEST(EvalCommandTest, BadInputIsAUsageErrorNamingTheFlagAndTheValue) {
   expect_usage("--seeds 0", "--seeds", "'0'");
   expect_usage("--jobs 0", "--jobs", "'0'");
   expect_usage("--budget-s -1", "--budget-s", "-1");
+  expect_usage("--compare-at -5", "--compare-at", "-5");
   expect_usage("-p slam", "-p", "slam");
 }
 

@@ -189,6 +189,29 @@ TEST(ParseSummaryTest, ReadsATimelineWhenThereIsOne) {
   EXPECT_EQ(s->timeline.at("objects_detected").size(), 1u);
 }
 
+TEST(FiguresAtTest, TakeTheLastSampleAtOrBeforeTheTime) {
+  auto s = parse_summary(R"({"sim_time_s": 1200, "timeline": [
+      {"time_s": 10, "objects_detected": 0, "panoramas": 1},
+      {"time_s": 600, "objects_detected": 2, "panoramas": 9},
+      {"time_s": 900, "objects_detected": 3, "panoramas": 12},
+      {"time_s": 1100, "objects_detected": 5, "panoramas": 20}]})");
+  ASSERT_TRUE(s.has_value());
+  add_figures_at(*s, 900.0);
+  EXPECT_EQ(s->number("objects_detected_at_900s"), 3.0);
+  EXPECT_EQ(s->number("panoramas_at_900s"), 12.0);
+  // The timeline has no strict count: no figure for it.
+  EXPECT_FALSE(s->find("objects_detected_iou_at_900s"));
+  add_figures_at(*s, 5.0);
+  EXPECT_EQ(s->number("objects_detected_at_5s"), 0.0);
+  // Past the mission's end: its last figures. Adding again replaces the value.
+  add_figures_at(*s, 3000.0);
+  add_figures_at(*s, 3000.0);
+  EXPECT_EQ(s->number("objects_detected_at_3000s"), 5.0);
+  std::size_t count = 0;
+  for (const auto& f : s->scalars) count += f.key == "panoramas_at_3000s" ? 1 : 0;
+  EXPECT_EQ(count, 1u);
+}
+
 TEST(ParseSummaryTest, MalformedTextIsAParseError) {
   EXPECT_EQ(parse_summary("{\"panoramas\": [1, 2").error().code, EvalError::kParse);
   EXPECT_EQ(parse_summary("[1, 2]").error().code, EvalError::kParse);
@@ -337,7 +360,7 @@ TEST(TableMarkdownTest, PutsThePaperBesideOursAndComparesThePlanners) {
   EXPECT_THAT(md, HasSubstr("| perch_office | all | csqmi | 8 |"));
   EXPECT_THAT(md, HasSubstr("time_budget 4"));
   EXPECT_THAT(md, HasSubstr("### csqmi vs frontier"));
-  EXPECT_THAT(md, HasSubstr("| perch_office | 8 | 1 | lenient | 3 | 1.00 ["));
+  EXPECT_THAT(md, HasSubstr("| perch_office | 8 | 1 | lenient, at the end | 3 | 1.00 ["));
   EXPECT_THAT(md, HasSubstr("(no non-zero difference)"));
   EXPECT_THAT(md, HasSubstr("## Failed missions"));
   EXPECT_THAT(md, HasSubstr("perch_office_frontier_t1_b8_s4: exit code 1"));

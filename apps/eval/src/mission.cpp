@@ -1,3 +1,4 @@
+#include <array>
 #include <algorithm>
 #include <cctype>
 #include <cmath>
@@ -142,6 +143,31 @@ EvalResult<Summary> read_summary(const std::filesystem::path& path) {
   auto s = parse_summary(text.str());
   if (!s) return fail(EvalError::kParse, "{}: {}", path.string(), s.error().message);
   return s;
+}
+
+std::string figure_at_key(std::string_view field, double time_s) {
+  return fmt::format("{}_at_{:.0f}s", field, time_s);
+}
+
+std::span<const std::string_view> figures_at_fields() {
+  static constexpr std::array<std::string_view, 4> kFields = {
+      "objects_detected", "objects_detected_iou", "panoramas", "explored_area_m2"};
+  return kFields;
+}
+
+void add_figures_at(Summary& s, double time_s) {
+  for (const std::string_view field : figures_at_fields()) {
+    const auto series = s.timeline.find(std::string(field));
+    if (series == s.timeline.end()) continue;
+    double value = 0.0;
+    for (const TimePoint& p : series->second) {
+      if (p.time_s > time_s) break;
+      value = p.value;
+    }
+    const std::string key = figure_at_key(field, time_s);
+    std::erase_if(s.scalars, [&](const ScalarField& f) { return f.key == key; });
+    s.scalars.push_back({key, fmt::format("{}", value), true, false});
+  }
 }
 
 std::vector<TimePoint> panoramas_over_time(const Summary& s) {

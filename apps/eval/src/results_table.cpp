@@ -93,9 +93,48 @@ std::string method_label(const std::string& planner, int bins, bool several_bins
   return several_bins ? fmt::format("{} ({} bins)", planner, bins) : planner;
 }
 
+struct TableMetric {
+  std::string key;
+  std::string label;
+  int decimals;
+};
+
+// The table's metrics: the final figures, then those at the comparison time.
+std::vector<TableMetric> metrics_of(const TableContext& context) {
+  std::vector<TableMetric> out;
+  for (const Metric& m : kMetrics) out.push_back({std::string(m.key), std::string(m.label), m.decimals});
+  if (context.compare_at_s) {
+    const double t = *context.compare_at_s;
+    out.push_back({figure_at_key("panoramas", t), fmt::format("panoramas at {:.0f} s", t), 1});
+    out.push_back({figure_at_key("objects_detected", t),
+                   fmt::format("found at {:.0f} s (lenient)", t), 2});
+    out.push_back({figure_at_key("objects_detected_iou", t),
+                   fmt::format("found at {:.0f} s (strict)", t), 2});
+  }
+  return out;
+}
+
+// The metrics the planners are compared on.
+std::vector<std::string> compared_metrics(const TableContext& context) {
+  std::vector<std::string> out = {"objects_detected", "objects_detected_iou"};
+  if (context.compare_at_s) {
+    out.push_back(figure_at_key("objects_detected", *context.compare_at_s));
+    out.push_back(figure_at_key("objects_detected_iou", *context.compare_at_s));
+  }
+  return out;
+}
+
 std::string rule_of(std::string_view metric) {
-  if (metric == "objects_detected") return "lenient";
-  if (metric == "objects_detected_iou") return "strict";
+  if (metric == "objects_detected") return "lenient, at the end";
+  if (metric == "objects_detected_iou") return "strict, at the end";
+  for (const std::string_view field : {"objects_detected_iou", "objects_detected"}) {
+    const std::string prefix = std::string(field) + "_at_";
+    if (metric.starts_with(prefix) && metric.ends_with("s")) {
+      const std::string_view t =
+          metric.substr(prefix.size(), metric.size() - prefix.size() - 1);
+      return fmt::format("{}, at {} s", field == "objects_detected" ? "lenient" : "strict", t);
+    }
+  }
   return std::string(metric);
 }
 
@@ -164,7 +203,9 @@ void paper_section(std::string& out, std::span<const MissionResult> missions) {
   out += "\n";
 }
 
-void ours_section(std::string& out, std::span<const MissionResult> missions) {
+void ours_section(std::string& out, std::span<const MissionResult> missions,
+                  const TableContext& context) {
+  const std::vector<TableMetric> metrics = metrics_of(context);
   const std::vector<int> bins = bins_of(missions);
   const bool several_bins = bins.size() > 1;
   const std::vector<std::string> planners = planners_of(missions);
@@ -175,9 +216,9 @@ void ours_section(std::string& out, std::span<const MissionResult> missions) {
   out += "| world | trial | planner |";
   if (several_bins) out += " bins |";
   out += " n |";
-  for (const Metric& m : kMetrics) out += fmt::format(" {} |", m.label);
+  for (const TableMetric& m : metrics) out += fmt::format(" {} |", m.label);
   out += " stop reasons |\n|";
-  const std::size_t columns = 4 + (several_bins ? 1 : 0) + kMetrics.size() + 1;
+  const std::size_t columns = 4 + (several_bins ? 1 : 0) + metrics.size() + 1;
   for (std::size_t i = 0; i < columns; ++i) out += "---|";
   out += "\n";
   for (const std::string& world : worlds_of(missions)) {
@@ -197,7 +238,7 @@ void ours_section(std::string& out, std::span<const MissionResult> missions) {
                              planner);
           if (several_bins) out += fmt::format(" {} |", b);
           out += fmt::format(" {} |", sel.size());
-          for (const Metric& m : kMetrics) {
+          for (const TableMetric& m : metrics) {
             out += fmt::format(
                 " {} |", format_mean_interval(mean_interval(values_of(sel, m.key)), m.decimals));
           }
@@ -209,7 +250,8 @@ void ours_section(std::string& out, std::span<const MissionResult> missions) {
   out += "\n";
 }
 
-void comparison_section(std::string& out, std::span<const MissionResult> missions) {
+void comparison_section(std::string& out, std::span<const MissionResult> missions,
+                        const TableContext& context) {
   const auto planners = planners_of(missions);
   const auto pairs = planner_pairs(planners);
   out += "## Paired comparisons\n\n";
@@ -231,8 +273,7 @@ void comparison_section(std::string& out, std::span<const MissionResult> mission
         a, b);
     out += "|---|---|---|---|---|---|---|---|\n";
     bool any = false;
-    for (const std::string_view metric :
-         {std::string_view("objects_detected"), std::string_view("objects_detected_iou")}) {
+    for (const std::string& metric : compared_metrics(context)) {
       for (const Comparison& c : compare_planners(missions, a, b, metric)) {
         if (c.t.n == 0) continue;
         any = true;
@@ -359,7 +400,7 @@ std::vector<Comparison> compare_planners(std::span<const MissionResult> missions
         c.trial = trial;
         c.a = a;
         c.b = b;
-        c.metric = metric;
+        c.metric = std::string(metric);
         // Pairs in order of (trial, seed).
         std::map<std::pair<int, std::uint64_t>,
                  std::pair<std::optional<double>, std::optional<double>>>
@@ -408,8 +449,15 @@ std::string table_markdown(std::span<const MissionResult> missions, const TableC
       "within 0.25 m of the ground-truth box; *strict* (objects_detected_iou): 3D IoU >= 0.25 "
       "alone. Every figure per mission is in results.csv.\n\n";
   paper_section(out, missions);
-  ours_section(out, missions);
-  comparison_section(out, missions);
+  if (context.compare_at_s) {
+    out += fmt::format(
+        "Each mission runs until it ends by itself (or its budget); the figures \"at {:.0f} s\" "
+        "are those it had at that simulated time (from its summary's timeline), a comparison "
+        "at equal mission time.\n\n",
+        *context.compare_at_s);
+  }
+  ours_section(out, missions, context);
+  comparison_section(out, missions, context);
   if (ok < missions.size()) {
     out += "## Failed missions\n\n";
     for (const auto& m : missions) {

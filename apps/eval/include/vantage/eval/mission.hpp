@@ -9,6 +9,7 @@
 #include <filesystem>
 #include <map>
 #include <optional>
+#include <span>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -83,6 +84,18 @@ struct Summary {
 EvalResult<Summary> parse_summary(const std::string& json);
 /// Reads and parses a summary.json file.
 EvalResult<Summary> read_summary(const std::filesystem::path& path);
+
+/// The key under which add_figures_at puts `field`'s value at `time_s`:
+/// "<field>_at_<time_s in whole seconds>s", e.g. objects_detected_at_900s.
+std::string figure_at_key(std::string_view field, double time_s);
+/// The fields of the timeline that add_figures_at reads: objects_detected,
+/// objects_detected_iou, panoramas, explored_area_m2.
+std::span<const std::string_view> figures_at_fields();
+/// Adds, for each of figures_at_fields() the timeline has, the value of its last sample at or
+/// before `time_s` (simulated seconds) as a numeric scalar under figure_at_key(field, time_s):
+/// the mission's figures at a common time, whenever it stopped (a mission that stopped earlier
+/// gives its last figures). A field with no sample by then counts 0.
+void add_figures_at(Summary& s, double time_s);
 
 /// The number of captures done by each capture's time: steps (time_s, 1), (time_s, 2), ...
 std::vector<TimePoint> panoramas_over_time(const Summary& s);

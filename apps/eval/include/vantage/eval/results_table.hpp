@@ -67,7 +67,7 @@ struct Comparison {
   int bins = 0;
   std::optional<int> trial;  ///< every trial when empty
   std::string a, b;
-  std::string_view metric;
+  std::string metric;
   std::vector<double> a_values, b_values;  ///< paired by index
   PairedTTest t;
   WilcoxonTest wilcoxon;
@@ -81,6 +81,9 @@ std::vector<Comparison> compare_planners(std::span<const MissionResult> missions
 struct TableContext {
   std::string command;             ///< the command line that ran the evaluation
   std::vector<std::string> plots;  ///< plot files, relative to the table
+  /// When set, the figures at this simulated time (add_figures_at: panoramas and objects
+  /// found) are tabled and compared beside the final ones.
+  std::optional<double> compare_at_s;
 };
 /// table.md.
 std::string table_markdown(std::span<const MissionResult> missions, const TableContext& context);
