@@ -43,6 +43,14 @@ PlannerResult<void> CostmapOptions::validate() const {
   return {};
 }
 
+std::uint8_t CostmapOptions::cost_at(double distance) const {
+  if (distance <= 0.0) return kLethalCost;
+  if (distance <= robot_radius) return kInscribedCost;
+  if (distance > inflation_radius) return 0;
+  return static_cast<std::uint8_t>(
+      std::lround(kMaxFreeCost * std::exp(-cost_scaling * (distance - robot_radius))));
+}
+
 PlannerResult<CostmapBuilder> CostmapBuilder::create(const CostmapOptions& options) {
   if (auto ok = options.validate(); !ok) return std::unexpected(ok.error());
   return CostmapBuilder(options);
@@ -74,17 +82,7 @@ Costmap CostmapBuilder::build(const grid::OccupancyGrid& map) const {
   for (int y = 0; y < g.height; ++y) {
     const float* row = distance.ptr<float>(y);
     for (int x = 0; x < g.width; ++x) {
-      const double d = row[x] * g.resolution;
-      std::uint8_t c = 0;
-      if (row[x] <= 0.0f) {
-        c = kLethalCost;
-      } else if (d <= options_.robot_radius) {
-        c = kInscribedCost;
-      } else if (d <= options_.inflation_radius) {
-        c = static_cast<std::uint8_t>(std::lround(
-            kMaxFreeCost * std::exp(-options_.cost_scaling * (d - options_.robot_radius))));
-      }
-      out.cost[g.linear({x, y})] = c;
+      out.cost[g.linear({x, y})] = options_.cost_at(row[x] <= 0.0f ? 0.0 : row[x] * g.resolution);
     }
   }
   return out;

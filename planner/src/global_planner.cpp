@@ -113,13 +113,16 @@ std::optional<CellPath> astar(const Costmap& costmap, grid::CellIndex start, gri
 namespace {
 
 // Breadth-first search from `from` through cells with cost below `limit`, up to `radius`
-// metres, for the nearest passable cell (Euclidean, among those reached).
+// metres, for the nearest cell costing at most `target_cost` (Euclidean, among those reached).
 std::optional<std::vector<grid::CellIndex>> route_to_passable(const Costmap& costmap,
                                                               grid::CellIndex from, double radius,
-                                                              std::uint8_t limit) {
+                                                              std::uint8_t limit,
+                                                              std::uint8_t target_cost =
+                                                                  kMaxFreeCost) {
   const grid::GridGeometry& g = costmap.geometry;
   if (!g.contains(from)) return std::nullopt;
-  if (costmap.passable(from)) return std::vector<grid::CellIndex>{from};
+  const auto target = [&](grid::CellIndex c) { return costmap.at(c) <= target_cost; };
+  if (target(from)) return std::vector<grid::CellIndex>{from};
   const int r = static_cast<int>(std::ceil(radius / g.resolution));
   const int side = 2 * r + 1;
   std::vector<std::int32_t> parent(static_cast<std::size_t>(side) * side, -2);
@@ -143,7 +146,7 @@ std::optional<std::vector<grid::CellIndex>> route_to_passable(const Costmap& cos
         auto& p = parent[static_cast<std::size_t>(local(q))];
         if (p != -2 || d > radius) continue;
         p = local(c);
-        if (costmap.passable(q)) {
+        if (target(q)) {
           if (d < best_d) {
             best_d = d;
             best = q;
@@ -171,7 +174,7 @@ PlannerResult<GlobalPlanner> GlobalPlanner::create(const GlobalPlannerOptions& o
 }
 
 Path GlobalPlanner::plan(const Costmap& costmap, const Eigen::Vector2d& start,
-                         const Eigen::Vector2d& goal) const {
+                         const Eigen::Vector2d& goal, std::uint8_t goal_max_cost) const {
   const grid::GridGeometry& g = costmap.geometry;
   Path out;
   const grid::CellIndex s = g.cell_at(start), t = g.cell_at(goal);
@@ -185,8 +188,11 @@ Path GlobalPlanner::plan(const Costmap& costmap, const Eigen::Vector2d& start,
     out.status = PlanStatus::kStartBlocked;
     return out;
   }
-  // An impassable goal moves to the nearest passable cell (any path to it).
-  const auto reach = route_to_passable(costmap, t, options_.goal_tolerance, 255);
+  // A goal without the clearance to stop at moves to the nearest cell with it, or else to the
+  // nearest passable cell (any path to it).
+  auto reach = route_to_passable(costmap, t, options_.goal_tolerance, 255,
+                                 std::min(goal_max_cost, kMaxFreeCost));
+  if (!reach) reach = route_to_passable(costmap, t, options_.goal_tolerance, 255);
   if (!reach) {
     out.status = PlanStatus::kGoalBlocked;
     return out;

@@ -1,3 +1,5 @@
+#include <algorithm>
+
 #include <fmt/format.h>
 
 #include <vantage/base/options.hpp>
@@ -41,9 +43,24 @@ PlannerResult<void> NavigatorOptions::validate() const {
   return {};
 }
 
+namespace {
+
+// The costmap paths are planned on keeps the robot's centre as far from obstacles as the
+// follower needs beside it (its robot_radius + safety_margin / 2): a path through a narrower gap
+// is one the follower would refuse to drive.
+CostmapOptions planning_costmap(const NavigatorOptions& o) {
+  CostmapOptions c = o.costmap;
+  c.robot_radius =
+      std::max(c.robot_radius, o.follower.robot_radius + 0.5 * o.follower.safety_margin);
+  c.inflation_radius = std::max(c.inflation_radius, c.robot_radius);
+  return c;
+}
+
+}  // namespace
+
 PlannerResult<Navigator> Navigator::create(const NavigatorOptions& options) {
   if (auto ok = options.validate(); !ok) return std::unexpected(ok.error());
-  auto costmaps = CostmapBuilder::create(options.costmap);
+  auto costmaps = CostmapBuilder::create(planning_costmap(options));
   auto planner = GlobalPlanner::create(options.planner);
   auto follower = PathFollower::create(options.follower);
   if (!costmaps) return std::unexpected(costmaps.error());
@@ -72,7 +89,10 @@ bool Navigator::replan(const Pose2& pose, Time now, std::string_view why) {
     follower_.clear();
     return false;
   }
-  Path path = planner_.plan(*costmap_, pose.translation(), *goal_);
+  // The goal must leave the follower its safety margin, or the robot stops short of it.
+  const std::uint8_t stop_cost = costmaps_.options().cost_at(options_.follower.robot_radius +
+                                                             options_.follower.safety_margin);
+  Path path = planner_.plan(*costmap_, pose.translation(), *goal_, stop_cost);
   if (!path.ok()) {
     state_ = NavigationState::kFailed;
     failure_ = fmt::format("no path ({}) {}", to_string(path.status), why);

@@ -167,6 +167,42 @@ TEST(GlobalPlannerTest, MovesAnImpassableGoalAndStartAndReportsFailures) {
   EXPECT_EQ(planner->plan(costmap_of(split), {1.0, 1.0}, {4.0, 1.0}).status, PlanStatus::kNoPath);
 }
 
+TEST(GlobalPlannerTest, GoalMovesToWhereTheRobotCanStopWithTheGivenClearance) {
+  auto map = blank_map(100, 40, grid::kOccupied);
+  fill_rect(map, 5, 5, 94, 34, grid::kFree);  // free x in [0.25, 4.75) m
+  const CostmapOptions options;
+  const Costmap c = costmap_of(map, options);
+  auto planner = GlobalPlanner::create({});
+  ASSERT_TRUE(planner.has_value());
+  // 0.22 m from the wall: passable (beyond the 0.2 m radius) but not 0.3 m clear.
+  const Eigen::Vector2d goal(4.53, 1.0);
+  const Path near = planner->plan(c, {1.0, 1.0}, goal);
+  ASSERT_TRUE(near.ok());
+  EXPECT_LT((near.points.back() - goal).norm(), 0.06);
+  const std::uint8_t clear = options.cost_at(0.3);
+  const Path stoppable = planner->plan(c, {1.0, 1.0}, goal, clear);
+  ASSERT_TRUE(stoppable.ok());
+  EXPECT_LE(c.at(stoppable.cells.back()), clear);
+  // Costmap distances run from cell centre to cell centre: half a cell more than to the face.
+  EXPECT_LE(stoppable.points.back().x(), 4.75 - 0.3 + 0.025 + 1e-9);
+  EXPECT_GT(stoppable.points.back().x(), 4.75 - 0.4);
+  // No cell with that clearance within goal_tolerance: the nearest passable one, as before.
+  EXPECT_TRUE(planner->plan(c, {1.0, 1.0}, goal, 0).ok());
+}
+
+TEST(CostmapTest, CostAtADistanceIsWhatTheBuilderGivesThere) {
+  const CostmapOptions o;
+  EXPECT_EQ(o.cost_at(0.0), kLethalCost);
+  EXPECT_EQ(o.cost_at(o.robot_radius), kInscribedCost);
+  EXPECT_EQ(o.cost_at(o.robot_radius + 1e-6), kMaxFreeCost);
+  EXPECT_EQ(o.cost_at(o.inflation_radius + 0.01), 0);
+  EXPECT_GT(o.cost_at(0.25), o.cost_at(0.35));
+  auto map = blank_map(40, 40, grid::kFree);
+  map.at({20, 20}) = grid::kOccupied;
+  const Costmap c = costmap_of(map, o);
+  EXPECT_EQ(c.at({26, 20}), o.cost_at(0.3));  // six cells from the obstacle
+}
+
 TEST(GlobalPlannerTest, PathBlockedWhenTheMapChangesAlongIt) {
   auto map = blank_map(100, 40, grid::kOccupied);
   fill_rect(map, 5, 5, 94, 34, grid::kFree);
@@ -375,6 +411,57 @@ TEST(NavigatorTest, DrivesToAGoalAndReplansWhenTheMapBlocksThePath) {
   EXPECT_EQ(out.state, NavigationState::kSucceeded) << nav->failure();
   EXPECT_LT((sim.pose.translation() - Eigen::Vector2d(5.0, 1.0)).norm(), 0.2);
   EXPECT_GT(nav->path().length, first.length);
+}
+
+TEST(NavigatorTest, ReachesAGoalSetTooCloseToAWallAtTheNearestPlaceItCanStop) {
+  // A corridor ending in a wall at x = 5 m; the goal 0.22 m from it: the follower keeps its
+  // safety margin to what the laser sees ahead and would stop short of it for ever.
+  auto world = blank_map(120, 40, grid::kOccupied);
+  fill_rect(world, 2, 2, 99, 37, grid::kFree);
+  auto nav = Navigator::create({});
+  ASSERT_TRUE(nav.has_value());
+  Time now = Time::from_seconds(0.0);
+  Sim sim{{1.0, 1.0, 0.0}};
+  nav->update_map(world, now);
+  ASSERT_EQ(nav->set_goal({4.78, 1.0}, sim.pose, now), NavigationState::kActive);
+  constexpr double dt = 0.05;
+  NavigatorOutput out;
+  for (int steps = 0; steps < 3000; ++steps) {
+    const PlanarScan scan = simulate_scan(world, sim.pose, now);
+    out = nav->step(now, sim.pose, &scan, Pose2{});
+    if (out.state != NavigationState::kActive) break;
+    sim.step(out.cmd, dt);
+    now += from_seconds(dt);
+  }
+  EXPECT_EQ(out.state, NavigationState::kSucceeded) << nav->failure();
+  EXPECT_LT(sim.pose.x, 5.0 - 0.29);
+  EXPECT_GT(sim.pose.x, 4.4);
+}
+
+TEST(NavigatorTest, GoesRoundAGapTooNarrowForTheFollowerToDriveThrough) {
+  // A wall across the room at x = 3 m with a 0.45 m gap at y = 1 m (the 0.4 m robot fits, but
+  // not with the follower's 0.05 m beside it on either side) and an open end beyond y = 3.2 m.
+  auto world = blank_map(120, 80, grid::kOccupied);
+  fill_rect(world, 2, 2, 117, 77, grid::kFree);
+  fill_rect(world, 60, 2, 61, 14, grid::kOccupied);
+  fill_rect(world, 60, 24, 61, 63, grid::kOccupied);
+  auto nav = Navigator::create({});
+  ASSERT_TRUE(nav.has_value());
+  Time now = Time::from_seconds(0.0);
+  Sim sim{{1.0, 1.0, 0.0}};
+  nav->update_map(world, now);
+  ASSERT_EQ(nav->set_goal({5.0, 1.0}, sim.pose, now), NavigationState::kActive);
+  EXPECT_GT(nav->path().length, 5.0);  // round the wall's end, not through the gap
+  constexpr double dt = 0.05;
+  NavigatorOutput out;
+  for (int steps = 0; steps < 6000; ++steps) {
+    const PlanarScan scan = simulate_scan(world, sim.pose, now);
+    out = nav->step(now, sim.pose, &scan, Pose2{});
+    if (out.state != NavigationState::kActive) break;
+    sim.step(out.cmd, dt);
+    now += from_seconds(dt);
+  }
+  EXPECT_EQ(out.state, NavigationState::kSucceeded) << nav->failure();
 }
 
 TEST(NavigatorTest, FailsWithoutAPath) {

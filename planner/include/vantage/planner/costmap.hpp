@@ -29,6 +29,9 @@ struct CostmapOptions {
   double inflation_radius = 0.55;  ///< metres; costs fall to 0 here
   double cost_scaling = 5.0;       ///< 1/m; cost = 252 exp(-scaling (d - robot_radius))
 
+  /// The cost of a cell `distance` metres from the nearest obstacle (0 = on it).
+  std::uint8_t cost_at(double distance) const;
+
   /// Every option but `unknown` (the navigator exposes it as the flag unknown_is_obstacle).
   static const options::Schema<CostmapOptions>& schema();
   PlannerResult<void> validate() const;

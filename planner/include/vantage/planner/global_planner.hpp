@@ -62,9 +62,12 @@ class GlobalPlanner {
   static PlannerResult<GlobalPlanner> create(const GlobalPlannerOptions& options);
   const GlobalPlannerOptions& options() const { return options_; }
 
-  /// A path from `start` to `goal` (metres), moving an impassable start or goal first.
-  Path plan(const Costmap& costmap, const Eigen::Vector2d& start,
-            const Eigen::Vector2d& goal) const;
+  /// A path from `start` to `goal` (metres), moving an impassable start or goal first. A goal
+  /// whose cell costs more than `goal_max_cost` moves to the nearest cell within
+  /// goal_tolerance that costs no more (where the robot can stop with the clearance that cost
+  /// stands for); when there is none, to the nearest passable cell.
+  Path plan(const Costmap& costmap, const Eigen::Vector2d& start, const Eigen::Vector2d& goal,
+            std::uint8_t goal_max_cost = kMaxFreeCost) const;
 
  private:
   explicit GlobalPlanner(const GlobalPlannerOptions& options) : options_(options) {}

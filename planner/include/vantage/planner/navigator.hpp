@@ -3,6 +3,13 @@
 // a global path by A*, replanned when the map changes along it or after a recovery, and the
 // local controller following it. Pure: the caller passes maps, poses, scans and times in and
 // sends the twist out (/cmd_vel) and the path (/plan).
+//
+// Planner and follower agree on where the robot can go: the costmap paths are planned on keeps
+// the robot's centre at least the follower's robot_radius + safety_margin / 2 from obstacles
+// (the width the follower keeps clear beside it; costmap.robot_radius when that is larger),
+// and a goal moves to the nearest cell at least robot_radius + safety_margin from obstacles
+// (what the follower keeps clear ahead), so the robot neither enters a gap it then refuses to
+// drive through nor stops short of a goal for ever.
 
 #include <optional>
 #include <string>
