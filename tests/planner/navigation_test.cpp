@@ -382,6 +382,32 @@ TEST(NavigatorOptionsTest, RangesAreCheckedOnceAndCrossChecksStay) {
   EXPECT_FALSE(GlobalPlanner::create(g).has_value());
 }
 
+// Drives the simulated robot with the navigator on scans of `world_at(step)` until the
+// navigator stops being active or `max_steps` steps of 50 ms have passed; `each(step, out)` sees
+// every output (and may change the navigator's map).
+template <typename WorldAt, typename Each>
+NavigatorOutput drive(Navigator& nav, Sim& sim, Time& now, int max_steps, WorldAt&& world_at,
+                      Each&& each) {
+  constexpr double kDt = 0.05;
+  NavigatorOutput out;
+  for (int step = 0; step < max_steps; ++step) {
+    const PlanarScan scan = simulate_scan(world_at(step), sim.pose, now);
+    out = nav.step(now, sim.pose, &scan, Pose2{});
+    each(step, out);
+    if (out.state != NavigationState::kActive) break;
+    sim.step(out.cmd, kDt);
+    now += from_seconds(kDt);
+  }
+  return out;
+}
+
+NavigatorOutput drive(Navigator& nav, Sim& sim, Time& now, int max_steps,
+                      const OccupancyGrid& world) {
+  return drive(
+      nav, sim, now, max_steps, [&](int) -> const OccupancyGrid& { return world; },
+      [](int, const NavigatorOutput&) {});
+}
+
 TEST(NavigatorTest, DrivesToAGoalAndReplansWhenTheMapBlocksThePath) {
   auto world = blank_map(120, 80, grid::kOccupied);
   fill_rect(world, 2, 2, 117, 77, grid::kFree);
@@ -395,18 +421,16 @@ TEST(NavigatorTest, DrivesToAGoalAndReplansWhenTheMapBlocksThePath) {
   // A wall appears across the straight path, with a way round it (y > 2.5 m).
   auto changed = world;
   fill_rect(changed, 60, 2, 62, 50, grid::kOccupied);
-  const double dt = 0.05;
-  NavigatorOutput out;
   bool replanned = false;
-  for (int steps = 0; steps < 3000; ++steps) {
-    if (steps == 20) nav->update_map(changed, now);
-    const PlanarScan scan = simulate_scan(steps >= 20 ? changed : world, sim.pose, now);
-    out = nav->step(now, sim.pose, &scan, Pose2{});
-    replanned = replanned || (steps >= 20 && out.path_changed);
-    if (out.state != NavigationState::kActive) break;
-    sim.step(out.cmd, dt);
-    now += from_seconds(dt);
-  }
+  const NavigatorOutput out = drive(
+      *nav, sim, now, 3000,
+      [&](int step) -> const OccupancyGrid& {
+        if (step == 20) nav->update_map(changed, now);
+        return step >= 20 ? changed : world;
+      },
+      [&](int step, const NavigatorOutput& o) {
+        replanned = replanned || (step >= 20 && o.path_changed);
+      });
   EXPECT_TRUE(replanned);
   EXPECT_EQ(out.state, NavigationState::kSucceeded) << nav->failure();
   EXPECT_LT((sim.pose.translation() - Eigen::Vector2d(5.0, 1.0)).norm(), 0.2);
@@ -424,15 +448,7 @@ TEST(NavigatorTest, ReachesAGoalSetTooCloseToAWallAtTheNearestPlaceItCanStop) {
   Sim sim{{1.0, 1.0, 0.0}};
   nav->update_map(world, now);
   ASSERT_EQ(nav->set_goal({4.78, 1.0}, sim.pose, now), NavigationState::kActive);
-  constexpr double dt = 0.05;
-  NavigatorOutput out;
-  for (int steps = 0; steps < 3000; ++steps) {
-    const PlanarScan scan = simulate_scan(world, sim.pose, now);
-    out = nav->step(now, sim.pose, &scan, Pose2{});
-    if (out.state != NavigationState::kActive) break;
-    sim.step(out.cmd, dt);
-    now += from_seconds(dt);
-  }
+  const NavigatorOutput out = drive(*nav, sim, now, 3000, world);
   EXPECT_EQ(out.state, NavigationState::kSucceeded) << nav->failure();
   EXPECT_LT(sim.pose.x, 5.0 - 0.29);
   EXPECT_GT(sim.pose.x, 4.4);
@@ -452,15 +468,7 @@ TEST(NavigatorTest, GoesRoundAGapTooNarrowForTheFollowerToDriveThrough) {
   nav->update_map(world, now);
   ASSERT_EQ(nav->set_goal({5.0, 1.0}, sim.pose, now), NavigationState::kActive);
   EXPECT_GT(nav->path().length, 5.0);  // round the wall's end, not through the gap
-  constexpr double dt = 0.05;
-  NavigatorOutput out;
-  for (int steps = 0; steps < 6000; ++steps) {
-    const PlanarScan scan = simulate_scan(world, sim.pose, now);
-    out = nav->step(now, sim.pose, &scan, Pose2{});
-    if (out.state != NavigationState::kActive) break;
-    sim.step(out.cmd, dt);
-    now += from_seconds(dt);
-  }
+  const NavigatorOutput out = drive(*nav, sim, now, 6000, world);
   EXPECT_EQ(out.state, NavigationState::kSucceeded) << nav->failure();
 }
 
