@@ -408,48 +408,52 @@ NavigatorOutput drive(Navigator& nav, Sim& sim, Time& now, int max_steps,
       [](int, const NavigatorOutput&) {});
 }
 
+// A navigator on `world` with the robot of `sim` at `now`, driving to `goal`.
+Navigator navigator_to(const OccupancyGrid& world, const Sim& sim, Time now,
+                       const Eigen::Vector2d& goal) {
+  auto nav = Navigator::create({});
+  EXPECT_TRUE(nav.has_value());
+  nav->update_map(world, now);
+  EXPECT_EQ(nav->set_goal(goal, sim.pose, now), NavigationState::kActive);
+  return std::move(*nav);
+}
+
 TEST(NavigatorTest, DrivesToAGoalAndReplansWhenTheMapBlocksThePath) {
   auto world = blank_map(120, 80, grid::kOccupied);
   fill_rect(world, 2, 2, 117, 77, grid::kFree);
-  auto nav = Navigator::create({});
-  ASSERT_TRUE(nav.has_value());
   Time now = Time::from_seconds(0.0);
   Sim sim{{1.0, 1.0, 0.0}};
-  nav->update_map(world, now);
-  ASSERT_EQ(nav->set_goal({5.0, 1.0}, sim.pose, now), NavigationState::kActive);
-  const Path first = nav->path();
+  Navigator nav = navigator_to(world, sim, now, {5.0, 1.0});
+  const Path first = nav.path();
   // A wall appears across the straight path, with a way round it (y > 2.5 m).
   auto changed = world;
   fill_rect(changed, 60, 2, 62, 50, grid::kOccupied);
   bool replanned = false;
   const NavigatorOutput out = drive(
-      *nav, sim, now, 3000,
+      nav, sim, now, 3000,
       [&](int step) -> const OccupancyGrid& {
-        if (step == 20) nav->update_map(changed, now);
+        if (step == 20) nav.update_map(changed, now);
         return step >= 20 ? changed : world;
       },
       [&](int step, const NavigatorOutput& o) {
         replanned = replanned || (step >= 20 && o.path_changed);
       });
   EXPECT_TRUE(replanned);
-  EXPECT_EQ(out.state, NavigationState::kSucceeded) << nav->failure();
+  EXPECT_EQ(out.state, NavigationState::kSucceeded) << nav.failure();
   EXPECT_LT((sim.pose.translation() - Eigen::Vector2d(5.0, 1.0)).norm(), 0.2);
-  EXPECT_GT(nav->path().length, first.length);
+  EXPECT_GT(nav.path().length, first.length);
 }
 
-TEST(NavigatorTest, ReachesAGoalSetTooCloseToAWallAtTheNearestPlaceItCanStop) {
-  // A corridor ending in a wall at x = 5 m; the goal 0.22 m from it: the follower keeps its
-  // safety margin to what the laser sees ahead and would stop short of it for ever.
+TEST(NavigatorTest, ReachesAGoalSetCloseToAWallWithTheFollowersMarginAhead) {
+  // A corridor ending in a wall at x = 5 m, the goal 0.22 m from it: the robot stops where the
+  // follower keeps its safety margin to the wall, within the goal tolerance of the goal.
   auto world = blank_map(120, 40, grid::kOccupied);
   fill_rect(world, 2, 2, 99, 37, grid::kFree);
-  auto nav = Navigator::create({});
-  ASSERT_TRUE(nav.has_value());
   Time now = Time::from_seconds(0.0);
   Sim sim{{1.0, 1.0, 0.0}};
-  nav->update_map(world, now);
-  ASSERT_EQ(nav->set_goal({4.78, 1.0}, sim.pose, now), NavigationState::kActive);
-  const NavigatorOutput out = drive(*nav, sim, now, 3000, world);
-  EXPECT_EQ(out.state, NavigationState::kSucceeded) << nav->failure();
+  Navigator nav = navigator_to(world, sim, now, {4.78, 1.0});
+  const NavigatorOutput out = drive(nav, sim, now, 3000, world);
+  EXPECT_EQ(out.state, NavigationState::kSucceeded) << nav.failure();
   EXPECT_LT(sim.pose.x, 5.0 - 0.29);
   EXPECT_GT(sim.pose.x, 4.4);
 }
@@ -461,15 +465,12 @@ TEST(NavigatorTest, GoesRoundAGapTooNarrowForTheFollowerToDriveThrough) {
   fill_rect(world, 2, 2, 117, 77, grid::kFree);
   fill_rect(world, 60, 2, 61, 14, grid::kOccupied);
   fill_rect(world, 60, 24, 61, 63, grid::kOccupied);
-  auto nav = Navigator::create({});
-  ASSERT_TRUE(nav.has_value());
   Time now = Time::from_seconds(0.0);
   Sim sim{{1.0, 1.0, 0.0}};
-  nav->update_map(world, now);
-  ASSERT_EQ(nav->set_goal({5.0, 1.0}, sim.pose, now), NavigationState::kActive);
-  EXPECT_GT(nav->path().length, 5.0);  // round the wall's end, not through the gap
-  const NavigatorOutput out = drive(*nav, sim, now, 6000, world);
-  EXPECT_EQ(out.state, NavigationState::kSucceeded) << nav->failure();
+  Navigator nav = navigator_to(world, sim, now, {5.0, 1.0});
+  EXPECT_GT(nav.path().length, 5.0);  // round the wall's end, not through the gap
+  const NavigatorOutput out = drive(nav, sim, now, 6000, world);
+  EXPECT_EQ(out.state, NavigationState::kSucceeded) << nav.failure();
 }
 
 TEST(NavigatorTest, FailsWithoutAPath) {

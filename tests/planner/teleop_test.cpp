@@ -94,17 +94,24 @@ TEST(TeleopTest, VisitsTheNearestUnvisitedWaypointUntilTheRouteIsComplete) {
   }
 }
 
+// A request on `seen` from `robot` after panoramas at `captures` (which must outlive it).
+PlanningRequest request_on(const grid::OccupancyGrid& seen, const Pose2& robot,
+                           std::span<const Eigen::Vector2d> captures) {
+  PlanningRequest r;
+  r.map = &seen;
+  r.robot = robot;
+  r.captures = captures;
+  return r;
+}
+
 // A driver goes where they can see first: with only the west room mapped, the waypoints in it
 // come before the way to those beyond the door, whatever their distances.
 TEST(TeleopTest, WaypointsInTheMappedFreeSpaceComeFirst) {
   const grid::OccupancyGrid world = two_rooms();
   const grid::OccupancyGrid seen = west_room_seen(world, 95);
   auto selector = teleop(world);
-  PlanningRequest r;
-  r.map = &seen;
-  r.robot = {3.8, 3.0, 0.0};
   const std::vector<Eigen::Vector2d> captures = {{3.8, 3.0}};
-  r.captures = captures;
+  PlanningRequest r = request_on(seen, {3.8, 3.0, 0.0}, captures);
   for (int step = 0; step < 3; ++step) {
     auto d = selector->select(r);
     ASSERT_TRUE(d.has_value() && d->goal.has_value());
@@ -131,11 +138,8 @@ TEST(TeleopTest, AWaypointBeyondTheMappedSpaceIsApproachedByItsEdge) {
   const grid::OccupancyGrid world = two_rooms();
   const grid::OccupancyGrid seen = west_room_seen(world, 100);
   auto selector = teleop(world);
-  PlanningRequest r;
-  r.map = &seen;
-  r.robot = {2.0, 3.0, 0.0};
   std::vector<Eigen::Vector2d> captures = {{2.0, 3.0}};
-  r.captures = captures;
+  PlanningRequest r = request_on(seen, {2.0, 3.0, 0.0}, captures);
   ASSERT_TRUE(selector->select(r).has_value());
   for (const auto& w : selector->waypoints()) {
     if (w.x() < 5.0) captures.push_back(w);
