@@ -114,28 +114,17 @@ std::vector<TableMetric> metrics_of(const TableContext& context) {
   return out;
 }
 
-// The metrics the planners are compared on.
-std::vector<std::string> compared_metrics(const TableContext& context) {
-  std::vector<std::string> out = {"objects_detected", "objects_detected_iou"};
+// The metrics the planners are compared on, with the rule and time of each.
+std::vector<TableMetric> compared_metrics(const TableContext& context) {
+  std::vector<TableMetric> out = {{"objects_detected", "lenient, at the end", 0},
+                                  {"objects_detected_iou", "strict, at the end", 0}};
   if (context.compare_at_s) {
-    out.push_back(figure_at_key("objects_detected", *context.compare_at_s));
-    out.push_back(figure_at_key("objects_detected_iou", *context.compare_at_s));
+    const double t = *context.compare_at_s;
+    out.push_back({figure_at_key("objects_detected", t), fmt::format("lenient, at {:.0f} s", t), 0});
+    out.push_back(
+        {figure_at_key("objects_detected_iou", t), fmt::format("strict, at {:.0f} s", t), 0});
   }
   return out;
-}
-
-std::string rule_of(std::string_view metric) {
-  if (metric == "objects_detected") return "lenient, at the end";
-  if (metric == "objects_detected_iou") return "strict, at the end";
-  for (const std::string_view field : {"objects_detected_iou", "objects_detected"}) {
-    const std::string prefix = std::string(field) + "_at_";
-    if (metric.starts_with(prefix) && metric.ends_with("s")) {
-      const std::string_view t =
-          metric.substr(prefix.size(), metric.size() - prefix.size() - 1);
-      return fmt::format("{}, at {} s", field == "objects_detected" ? "lenient" : "strict", t);
-    }
-  }
-  return std::string(metric);
 }
 
 void paper_section(std::string& out, std::span<const MissionResult> missions) {
@@ -273,8 +262,8 @@ void comparison_section(std::string& out, std::span<const MissionResult> mission
         a, b);
     out += "|---|---|---|---|---|---|---|---|\n";
     bool any = false;
-    for (const std::string& metric : compared_metrics(context)) {
-      for (const Comparison& c : compare_planners(missions, a, b, metric)) {
+    for (const TableMetric& metric : compared_metrics(context)) {
+      for (const Comparison& c : compare_planners(missions, a, b, metric.key)) {
         if (c.t.n == 0) continue;
         any = true;
         const std::string interval =
@@ -282,7 +271,7 @@ void comparison_section(std::string& out, std::span<const MissionResult> mission
                 ? fmt::format("{:.2f} [{:.2f}, {:.2f}]", c.t.mean_difference, c.t.low, c.t.high)
                 : fmt::format("{:.2f}", c.t.mean_difference);
         out += fmt::format("| {} | {} | {} | {} | {} | {} | {} | {}{} |\n", c.world, c.bins,
-                           c.trial ? std::to_string(*c.trial) : "all", rule_of(c.metric), c.t.n,
+                           c.trial ? std::to_string(*c.trial) : "all", metric.label, c.t.n,
                            interval, format_p(c.t.p), format_p(c.wilcoxon.p),
                            c.wilcoxon.n == 0  ? " (no non-zero difference)"
                            : c.wilcoxon.exact ? " (exact)"
