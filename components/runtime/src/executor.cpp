@@ -286,7 +286,10 @@ bool SimulationExecutor::step(Time limit) {
     while (std::chrono::steady_clock::now() < target && !should_stop()) {
       const std::uint64_t seen = signal_.generation();
       if (run_ready()) continue;
-      signal_.wait(seen, std::chrono::duration_cast<Duration>(target - std::chrono::steady_clock::now()));
+      // The target may have passed since the check: a negative wait would be endless.
+      const auto left = target - std::chrono::steady_clock::now();
+      if (left <= std::chrono::steady_clock::duration::zero()) break;
+      signal_.wait(seen, std::chrono::duration_cast<Duration>(left));
     }
   }
   clock.set_time(next);

@@ -303,6 +303,34 @@ TEST(SimulationExecutorTest, RealTimeFactorPacesSimulatedTime) {
   executor.remove_node(node);
 }
 
+// Paced steps only microseconds apart: the wall time often passes a step's target between the
+// check and the wait. The wait must then end at once (it once waited forever).
+TEST(SimulationExecutorTest, PacingNeverWaitsPastAStepsWallTarget) {
+  auto context = testing::make_context(false);
+  SimulationOptions o;
+  o.real_time_factor = 1000.0;
+  o.end_time = 2s;
+  o.clock_publish_period = 1ms;
+  SimulationExecutor executor(o, context);
+  Node node("paced_fast", options_for(context, true));
+  int count = 0;
+  auto timer = node.create_timer(1ms, [&] { ++count; });
+  executor.add_node(node);
+  std::atomic<bool> done{false};
+  std::thread spinner([&] {
+    executor.spin();
+    done = true;
+  });
+  const auto give_up = std::chrono::steady_clock::now() + 20s;
+  while (!done && std::chrono::steady_clock::now() < give_up) std::this_thread::sleep_for(5ms);
+  const bool finished = done.load();
+  if (!finished) context->shutdown();  // wakes the executor to end the test
+  spinner.join();
+  EXPECT_TRUE(finished) << "2 s simulated at 1000x real time did not end within 20 s";
+  EXPECT_EQ(count, 2000);
+  executor.remove_node(node);
+}
+
 TEST(SimulationExecutorTest, PublishesClockForOtherNodes) {
   auto context = testing::make_context(false);
   SimulationOptions o;
