@@ -383,28 +383,41 @@ TEST(PanoramaScanTest, HorizonScanReadsTheNearestWallDistance) {
   EXPECT_FALSE(to_planar_scan(pano, o).has_value());
 }
 
-// A camera sees no depth beyond its range: a wide sector without readings between far walls,
-// or one through which the floor was seen far, looked into open space and clears to
-// range_max; a narrow one, or one next to a near wall (too near to measure), stays unknown.
-TEST(PanoramaScanTest, WideRunsWithoutDepthBetweenFarReadingsAreOpenSpace) {
+// A camera sees no depth beyond its range: a wide sector without readings between readings at
+// the end of the range, or one through which the floor was seen that far, looked into open
+// space and clears to range_max; a narrow one, one next to a near wall (too near to measure)
+// and a surface without depth on a wall nearer than the end of the range (a screen: the floor
+// ends at the wall) stay unknown.
+TEST(PanoramaScanTest, WideRunsWithoutDepthClearOnlyWithEvidenceOfOpenSpace) {
   auto projection = CylindricalProjection::from_fov(720, -0.2, 0.2);
   ASSERT_TRUE(projection);
   Panorama p;
   p.projection = *projection;
   p.rgb = cv::Mat(projection->rows, projection->columns, CV_8UC3, cv::Scalar::all(90));
+  // A room with walls 3 m away (range 0.8-3.5 m: the end of the range is 3.23-3.5 m).
   p.depth = cv::Mat(projection->rows, projection->columns, CV_16UC1, cv::Scalar::all(3000));
-  // Columns (scan beams run against them, 1 per column here): a wide gap between far readings,
-  // a gap of one column, and a wide gap next to a near reading.
+  const auto floor_rows = [&](int from, int to, std::uint16_t mm) {
+    for (int r = 0; r < projection->rows; ++r) {
+      if (std::atan(projection->height(r)) < -0.05) p.depth.row(r).colRange(from, to).setTo(mm);
+    }
+  };
+  // Columns (scan beams run against them, 1 per column here):
+  // a wide gap between readings at the end of the range,
+  p.depth.colRange(95, 100).setTo(3400);
   p.depth.colRange(100, 140).setTo(0);
+  p.depth.colRange(140, 145).setTo(3300);
+  // a screen on the wall: no depth where it hangs, the floor and the wall below it at 3 m,
+  p.depth.colRange(200, 240).setTo(0);
+  floor_rows(200, 240, 3000);
+  // a gap of one column,
   p.depth.colRange(300, 301).setTo(0);
+  // a wide gap next to a near reading,
   p.depth.colRange(500, 540).setTo(0);
   p.depth.colRange(540, 545).setTo(900);
-  // An opening between near walls: no depth at the horizon, but the floor seen 3 m away.
+  // and an opening between near walls: no depth at the horizon, the floor seen 3.4 m away.
   p.depth.colRange(600, 640).setTo(0);
   p.depth.colRange(640, 645).setTo(700);
-  for (int r = 0; r < projection->rows; ++r) {
-    if (std::atan(projection->height(r)) < -0.05) p.depth.row(r).colRange(600, 640).setTo(3000);
-  }
+  floor_rows(600, 640, 3400);
   PanoramaScanOptions o;
   o.columns_per_beam = 1;
   o.range_min = 0.8;
@@ -413,6 +426,7 @@ TEST(PanoramaScanTest, WideRunsWithoutDepthBetweenFarReadingsAreOpenSpace) {
   ASSERT_TRUE(scan.has_value()) << scan.error().message;
   const auto beam = [&](int column) { return scan->ranges[719 - column]; };
   for (int c = 100; c < 140; ++c) EXPECT_TRUE(std::isinf(beam(c))) << c;
+  for (int c = 200; c < 240; ++c) EXPECT_TRUE(std::isnan(beam(c))) << c;
   EXPECT_TRUE(std::isnan(beam(300)));
   for (int c = 500; c < 540; ++c) EXPECT_TRUE(std::isnan(beam(c))) << c;
   for (int c = 600; c < 640; ++c) EXPECT_TRUE(std::isinf(beam(c))) << c;

@@ -31,10 +31,17 @@ const options::Schema<PanoramaScanOptions>& PanoramaScanOptions::schema() {
 
 namespace {
 
+// The last part of the range (a fraction of range_max - range_min) in which a reading, or the
+// floor seen, counts as evidence of open space beyond the camera's reach: the most a run can
+// clear beyond a wall it did not see.
+constexpr double kOpenSpaceEvidence = 0.1;
+
 // Runs of NaN (no reading) beams, the scan read as a circle: a wide one becomes +inf when the
-// readings on either side of it are nearer range_max than range_min, or when its beams saw the
-// floor beyond the middle of the range (an opening onto space farther than the camera reaches:
-// a wall too near to measure would hide that floor). `floor_reach`: millimetres, per beam.
+// readings on either side of it lie at the end of the range, or, beam by beam, where its rows
+// below the horizon saw the floor that far (an opening onto space farther than the camera
+// reaches). A surface that returns no depth on a wall (a screen, glass) meets neither: the floor
+// ends at the wall, and a wall nearer than the end of the range bounds the run, so it stays
+// unknown rather than clearing through the wall. `floor_reach`: millimetres, per beam.
 void fill_open_space(PlanarScan& scan, const std::vector<std::uint16_t>& floor_reach,
                      const PanoramaScanOptions& options) {
   if (!(options.no_return_min_width > 0.0)) return;
@@ -49,8 +56,9 @@ void fill_open_space(PlanarScan& scan, const std::vector<std::uint16_t>& floor_r
   }
   if (first_reading < 0) return;  // nothing measured at all: nothing to judge by
   const auto at = [&](int i) -> float& { return r[static_cast<std::size_t>(((i % n) + n) % n)]; };
-  const double middle = 0.5 * (options.range_min + options.range_max);
-  const auto far = [&](float v) { return std::isinf(v) || v > middle; };
+  const double open_from =
+      options.range_max - kOpenSpaceEvidence * (options.range_max - options.range_min);
+  const auto far = [&](float v) { return std::isinf(v) || v >= open_from; };
   const int min_beams = std::max(
       1, static_cast<int>(std::ceil(options.no_return_min_width / scan.angle_increment - 1e-9)));
   // Walk once around the circle from a beam with a reading.
@@ -69,7 +77,7 @@ void fill_open_space(PlanarScan& scan, const std::vector<std::uint16_t>& floor_r
         int open = 0;
         for (int j = i; j <= end; ++j) {
           const bool floor_far =
-              j < end && floor_reach[static_cast<std::size_t>(((j % n) + n) % n)] * 1e-3 > middle;
+              j < end && floor_reach[static_cast<std::size_t>(((j % n) + n) % n)] * 1e-3 >= open_from;
           if (floor_far) {
             ++open;
             continue;

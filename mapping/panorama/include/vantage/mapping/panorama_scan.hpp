@@ -22,12 +22,13 @@ struct PanoramaScanOptions {
   double range_min = 0.45;  ///< metres (the seed's depth-scan limits)
   double range_max = 5.0;
   /// Radians. A depth camera measures nothing beyond its range (depth 0, as too near or a
-  /// black surface): a run of beams without reading at least this wide looked into open space
-  /// and clears to range_max (+inf) when its neighbouring readings lie nearer range_max than
-  /// range_min (the seed's rule, with its 6 Xtion columns: 0.54 degree), or, beam by beam,
-  /// where the rows below the horizon saw the floor farther than the middle of the range (an
-  /// opening between near walls: a wall too near to measure would hide that floor). Other
-  /// runs stay unknown (NaN). 0 = never.
+  /// surface that returns no depth): a run of beams without reading at least this wide looked
+  /// into open space and clears to range_max (+inf) when its neighbouring readings lie in the
+  /// last tenth of [range_min, range_max] or beyond (the seed's rule asks only that they be
+  /// nearer range_max than range_min; its 6 Xtion columns: 0.54 degree), or, beam by beam,
+  /// where the rows below the horizon saw the floor that far (an opening between near walls).
+  /// Other runs stay unknown (NaN): a screen on a wall 3 m away bounds the floor and its
+  /// neighbours at 3 m, so it does not clear through the wall. 0 = never.
   double no_return_min_width = 0.0095;
 
   /// Each option with its range, unit and description; to_planar_scan() checks the rest
