@@ -151,7 +151,8 @@ detail::DdsParticipant* Context::dds() {
   if (!options_.enable_dds) return nullptr;
   std::call_once(dds_once_, [this] {
     std::string error;
-    dds_ = detail::DdsParticipant::create(domain_id_, localhost_only_, options_.participant_name,
+    dds_ = detail::DdsParticipant::create(domain_id_, localhost_only_, options_.shared_memory,
+                                          options_.participant_lease_s, options_.participant_name,
                                           &error);
     if (!dds_) {
       make_logger("vantage")->error("DDS is unavailable, nodes stay in this process: {}", error);

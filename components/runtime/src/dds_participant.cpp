@@ -1,5 +1,6 @@
 #include "dds_participant.hpp"
 
+#include <algorithm>
 #include <cstring>
 
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
@@ -161,6 +162,7 @@ std::size_t GraphCache::remote_count(const std::string& topic, bool writers) con
 
 // ---------------------------------------------------------------------------------------------
 std::unique_ptr<DdsParticipant> DdsParticipant::create(int domain_id, bool localhost_only,
+                                                       bool shared_memory, double lease_s,
                                                        const std::string& name,
                                                        std::string* error) {
   auto* factory = dds::DomainParticipantFactory::get_instance();
@@ -175,17 +177,20 @@ std::unique_ptr<DdsParticipant> DdsParticipant::create(int domain_id, bool local
 
   // Discovery that holds up on a lossy link: fast initial announcements, a short period.
   auto& discovery = pqos.wire_protocol().builtin.discovery_config;
-  discovery.leaseDuration = eprosima::fastrtps::Duration_t(5, 0);
-  discovery.leaseDuration_announcementperiod = eprosima::fastrtps::Duration_t(0, 500'000'000);
+  discovery.leaseDuration = eprosima::fastrtps::Duration_t(lease_s);
+  discovery.leaseDuration_announcementperiod =
+      eprosima::fastrtps::Duration_t(std::min(0.5, lease_s / 10.0));
   discovery.initial_announcements.count = 20;
   discovery.initial_announcements.period = eprosima::fastrtps::Duration_t(0, 50'000'000);
 
   // Shared memory with a segment large enough for camera frames (the default 512 KB segment
   // is smaller than one 640x480 RGB image), then UDP.
   pqos.transport().use_builtin_transports = false;
-  auto shm = std::make_shared<eprosima::fastdds::rtps::SharedMemTransportDescriptor>();
-  shm->segment_size(kShmSegmentBytes);
-  pqos.transport().user_transports.push_back(shm);
+  if (shared_memory) {
+    auto shm = std::make_shared<eprosima::fastdds::rtps::SharedMemTransportDescriptor>();
+    shm->segment_size(kShmSegmentBytes);
+    pqos.transport().user_transports.push_back(shm);
+  }
   auto udp = std::make_shared<eprosima::fastdds::rtps::UDPv4TransportDescriptor>();
   udp->sendBufferSize = kSocketBufferBytes;
   udp->receiveBufferSize = kSocketBufferBytes;
@@ -208,6 +213,21 @@ std::unique_ptr<DdsParticipant> DdsParticipant::create(int domain_id, bool local
     return nullptr;
   }
   return self;
+}
+
+void DdsParticipant::count_written(const std::string& topic, std::size_t bytes) {
+  std::lock_guard lock(traffic_mutex_);
+  TopicTraffic& t = written_[topic];
+  if (t.name.empty()) t.name = topic;
+  ++t.messages;
+  t.bytes += bytes;
+}
+
+std::vector<TopicTraffic> DdsParticipant::written() const {
+  std::lock_guard lock(traffic_mutex_);
+  std::vector<TopicTraffic> out;
+  for (const auto& [name, t] : written_) out.push_back(t);
+  return out;
 }
 
 DdsParticipant::~DdsParticipant() {

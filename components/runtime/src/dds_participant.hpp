@@ -22,6 +22,7 @@
 #include <fastdds/dds/topic/Topic.hpp>
 #include <fastdds/dds/topic/TopicDataType.hpp>
 
+#include <vantage/graph.hpp>
 #include <vantage/qos.hpp>
 #include <vantage/serialization/type_ops.hpp>
 
@@ -92,7 +93,9 @@ class GraphCache {
 class DdsParticipant : public eprosima::fastdds::dds::DomainParticipantListener {
  public:
   /// Creates the participant; on failure returns nullptr and says why in `error`.
+  /// `shared_memory`: also offer the shared-memory transport (peers on the same host).
   static std::unique_ptr<DdsParticipant> create(int domain_id, bool localhost_only,
+                                                bool shared_memory, double lease_s,
                                                 const std::string& name, std::string* error);
   ~DdsParticipant() override;
 
@@ -111,6 +114,9 @@ class DdsParticipant : public eprosima::fastdds::dds::DomainParticipantListener 
   eprosima::fastdds::dds::DataReaderQos reader_qos(const QoS& qos, bool data_sharing) const;
 
   bool is_local(const eprosima::fastrtps::rtps::GUID_t& guid) const;
+  /// Counts a sample written to DDS on `topic` (ROS name; serialized bytes, once per sample).
+  void count_written(const std::string& topic, std::size_t bytes);
+  std::vector<TopicTraffic> written() const;
   /// Keeps local endpoints in the graph (Fast DDS reports only remote ones).
   void add_local_endpoint(const EndpointInfo& info) { graph_.update(info, false); }
   void remove_local_endpoint(const EndpointInfo& info) { graph_.update(info, true); }
@@ -132,6 +138,8 @@ class DdsParticipant : public eprosima::fastdds::dds::DomainParticipantListener 
   std::map<std::string, eprosima::fastdds::dds::Topic*> topics_;
   std::map<std::string, ErasedTypeSupport*> types_;
   GraphCache graph_;
+  mutable std::mutex traffic_mutex_;
+  std::map<std::string, TopicTraffic> written_;
 };
 
 /// The data-sharing bound of a ROS type (bytes; 0 = unbounded, no data sharing). Large

@@ -41,6 +41,15 @@ std::vector<TopicEndpoints> graph_topics(Context& context) {
   return out;
 }
 
+std::vector<TopicTraffic> dds_written(Context& context) {
+  detail::DdsParticipant* dds = context.dds_enabled() ? context.dds() : nullptr;
+  if (dds == nullptr) return {};
+  std::vector<TopicTraffic> out = dds->written();
+  std::sort(out.begin(), out.end(),
+            [](const TopicTraffic& a, const TopicTraffic& b) { return a.bytes > b.bytes; });
+  return out;
+}
+
 std::vector<std::string> graph_services(Context& context) {
   std::vector<std::string> out;
   if (detail::DdsParticipant* dds = context.dds()) {

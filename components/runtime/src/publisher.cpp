@@ -98,6 +98,8 @@ void PublisherBase::publish(std::shared_ptr<const void> message) {
                               p.type.ros_type, p.topic,
                               p.dds->type_support(std::string(p.type.dds_type))->m_typeSize);
       }
+    } else if (p.type.serialized_size != nullptr && p.remote_subscriptions() > 0) {
+      p.dds->count_written(p.topic, p.type.serialized_size(message.get()));
     }
   }
 }

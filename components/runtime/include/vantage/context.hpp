@@ -27,6 +27,15 @@ struct ContextOptions {
   bool enable_dds = true;
   /// Restrict DDS to the loopback interface; unset reads ROS_LOCALHOST_ONLY=1.
   std::optional<bool> localhost_only;
+  /// Offer the shared-memory transport to peers on the same host (UDP is always offered).
+  /// False for processes that stand for different machines (a robot and its base station),
+  /// whose traffic must cross the network even when they share a host.
+  bool shared_memory = true;
+  /// Seconds a silent peer participant stays matched (DDS participant lease; announcements
+  /// go out ten times per lease, at most every 0.5 s). Short: a crashed peer is noticed soon.
+  /// Longer than a link's cuts: the peers stay matched through a cut, and reliable writers
+  /// send again only what was lost rather than their whole transient-local history.
+  double participant_lease_s = 5.0;
   /// Participant name seen by DDS tools.
   std::string participant_name = "vantage";
 };

@@ -2,6 +2,7 @@
 // What is on the DDS domain: topics with their types, publishers and subscriptions, as seen by
 // this context's participant (plus its own endpoints), in ROS 2 names.
 
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -17,6 +18,19 @@ struct TopicEndpoints {
   std::vector<QoS> publishers;     ///< offered QoS of each publisher
   std::vector<QoS> subscriptions;  ///< requested QoS of each subscription
 };
+
+/// What this process wrote to DDS on a topic for subscribers in other processes since it
+/// started: samples and their serialized bytes, counted once per sample however many
+/// subscribers read it (resends, history sent to late joiners and the protocol's own traffic
+/// excluded).
+struct TopicTraffic {
+  std::string name;  ///< ROS name ("/scan")
+  std::uint64_t messages = 0;
+  std::uint64_t bytes = 0;
+};
+
+/// Per topic, by bytes (largest first); empty without DDS.
+std::vector<TopicTraffic> dds_written(Context& context);
 
 /// Topics currently known (services' rq/rr topics excluded), sorted by name.
 std::vector<TopicEndpoints> graph_topics(Context& context);
