@@ -2,8 +2,9 @@
 # of other modules that read angle grids and panoramas.
 add_subdirectory(convert)
 
-# The mapping components: SLAM, depth to scan, the angle-grid mapper, panorama capture and the
-# 3D map, in one plugin. The headers under include/ are for tests that need a component's class.
+# The mapping components: SLAM, depth to scan, the angle-grid mapper, panorama capture, the 3D
+# map and the panoramas' link from robot to base station, in one plugin. The headers under
+# include/ are for tests that need a component's class.
 vantage_component_library(vantage_mapping_components
   SOURCES
     slam_component.cpp
@@ -11,12 +12,15 @@ vantage_component_library(vantage_mapping_components
     angle_grid_mapper_component.cpp
     panorama_capture_component.cpp
     panorama_map3d_component.cpp
+    panorama_link_component.cpp
   CLASSES
     vantage::mapping::Slam
     vantage::mapping::DepthToScan
     vantage::mapping::AngleGridMapper
     vantage::mapping::PanoramaCapture
     vantage::mapping::PanoramaMap3D
+    vantage::mapping::PanoramaLinkSender
+    vantage::mapping::PanoramaLinkReceiver
   LIBS
     vantage::slam
     vantage::angle_grid

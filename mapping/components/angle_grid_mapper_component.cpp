@@ -110,7 +110,7 @@ struct MapperOptions {
       s.add("update_period_s", &O::update_period_s, {0.01, 60.0}, "s",
             "Time between incremental updates on angle_grid (when the grid changed)")
           .add("full_period_s", &O::full_period_s, {0.1, 3600.0}, "s",
-               "Time between full snapshots on angle_grid/full")
+               "Time between full snapshots on angle_grid/full (when the grid changed)")
           .add("flat_period_s", &O::flat_period_s, {1.0, 3600.0}, "s",
                "Time between flattened grids on angle_grid/flat (when the grid changed)");
       return s;
@@ -264,12 +264,16 @@ void AngleGridMapper::on_panorama(const vantage_msgs::msg::Panorama& msg) {
 void AngleGridMapper::publish_update() {
   process_pending();
   if (grid_->changed_tile_count() == 0) return;
+  full_dirty_ = true;
   const Time stamp = latest_stamp_.is_zero() ? now() : latest_stamp_;
   update_publisher_->publish(convert::to_message(grid_->export_changes(), stamp, map_frame_));
 }
 
 void AngleGridMapper::publish_full() {
   publish_update();
+  // The last snapshot stays with late joiners (latched): an unchanged grid is not sent again.
+  if (!full_dirty_ && full_publisher_->published_count() > 0) return;
+  full_dirty_ = false;
   const Time stamp = latest_stamp_.is_zero() ? now() : latest_stamp_;
   full_publisher_->publish(convert::to_message(grid_->export_full(), stamp, map_frame_));
 }

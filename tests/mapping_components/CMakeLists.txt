@@ -24,6 +24,7 @@ vantage_test(vantage_mapping_components_test
     vantage::panorama
     octomap
     octomath
-    opencv_core)
+    opencv_core
+    opencv_imgcodecs)
 # SimWorld comes from its plugin, loaded by class name as a container loads it.
 add_dependencies(vantage_mapping_components_test vantage_hw_components)

@@ -1,10 +1,11 @@
-// vantage::mapping_convert: angle-grid updates and panoramas survive the trip through their
-// messages exactly, and malformed messages are refused with a reason.
+// vantage::mapping_convert: angle-grid updates and panoramas (raw and compressed) survive the
+// trip through their messages exactly, and malformed messages are refused with a reason.
 
 #include <cmath>
 #include <numbers>
 
 #include <gtest/gtest.h>
+#include <opencv2/imgcodecs.hpp>
 
 #include <vantage/convert/geometry.hpp>
 #include <vantage/mapping/convert/angle_grid.hpp>
@@ -128,6 +129,55 @@ TEST(PanoramaMessageTest, ImagesThatDoNotFitTheProjectionAreRefused) {
   EXPECT_EQ(r.error().code, PanoramaMessageError::kBadProjection);
   p.depth = cv::Mat(3, 3, CV_16UC1);
   EXPECT_FALSE(to_message(p, 1));
+}
+
+TEST(CompressedPanoramaMessageTest, PngRoundTripIsBitExactAndSmaller) {
+  const mapping::Panorama p = sample_panorama();
+  auto msg = to_compressed_message(p, 7);
+  ASSERT_TRUE(msg) << msg.error().message;
+  EXPECT_EQ(msg->capture_id(), 7u);
+  EXPECT_EQ(msg->rgb().format(), "rgb8; png compressed bgr8");
+  EXPECT_EQ(msg->depth().format(), "16UC1; png compressed mono16");
+  // A PNG of the colour in BGR order, as image_transport's compressed transport writes it.
+  const cv::Mat bgr = cv::imdecode(msg->rgb().data(), cv::IMREAD_UNCHANGED);
+  ASSERT_EQ(bgr.type(), CV_8UC3);
+  EXPECT_EQ(bgr.at<cv::Vec3b>(2, 3), cv::Vec3b(6, 3, 2));
+  auto back = from_message(*msg);
+  ASSERT_TRUE(back) << back.error().message;
+  EXPECT_EQ(back->stamp, p.stamp);
+  EXPECT_EQ(back->end_stamp, p.end_stamp);
+  EXPECT_EQ(back->projection, p.projection);
+  EXPECT_EQ(back->frame_count, 17);
+  EXPECT_TRUE(back->pose.isApprox(p.pose, 1e-12));
+  EXPECT_EQ(cv::norm(back->rgb, p.rgb, cv::NORM_INF), 0.0);
+  EXPECT_EQ(cv::norm(back->depth, p.depth, cv::NORM_INF), 0.0);
+  // A smooth depth image compresses.
+  EXPECT_LT(msg->depth().data().size(), p.depth.total() * 2);
+}
+
+TEST(CompressedPanoramaMessageTest, DataThatIsNotThePngOfItsFormatIsRefused) {
+  auto msg = to_compressed_message(sample_panorama(), 3);
+  ASSERT_TRUE(msg);
+  auto wrong = *msg;
+  wrong.depth().format("16UC1; compressedDepth png");
+  auto r = from_message(wrong);
+  ASSERT_FALSE(r);
+  EXPECT_EQ(r.error().code, PanoramaMessageError::kBadCompression);
+  EXPECT_NE(r.error().message.find("compressedDepth"), std::string::npos) << r.error().message;
+  wrong = *msg;
+  wrong.rgb().data().resize(wrong.rgb().data().size() / 2);  // truncated on the way
+  r = from_message(wrong);
+  ASSERT_FALSE(r);
+  EXPECT_EQ(r.error().code, PanoramaMessageError::kBadCompression);
+  wrong = *msg;
+  wrong.depth(wrong.rgb());  // a colour PNG where the depth belongs
+  wrong.depth().format("16UC1; png compressed mono16");
+  EXPECT_FALSE(from_message(wrong));
+  wrong = *msg;
+  wrong.rows(wrong.rows() + 1);  // images that do not fit the projection
+  r = from_message(wrong);
+  ASSERT_FALSE(r);
+  EXPECT_EQ(r.error().code, PanoramaMessageError::kBadImage);
 }
 
 }  // namespace

@@ -4,4 +4,5 @@
 vantage_library(mapping_convert
   SOURCES src/angle_grid.cpp src/panorama.cpp
   PUBLIC_LIBS vantage::convert vantage::angle_grid vantage::panorama
+  PRIVATE_LIBS opencv_imgcodecs opencv_imgproc  # the compressed panoramas' PNG
 )

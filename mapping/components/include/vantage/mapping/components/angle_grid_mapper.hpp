@@ -25,8 +25,9 @@
 //                    periods (so a late joiner gets every update since the latest snapshot).
 //   angle_grid/full  vantage_msgs/AngleGrid, full = true: every tile, numbered like the last
 //                    incremental update (0 at start: the empty grid). Latched (reliable,
-//                    transient local, depth 1); published at start and every full_period_s,
-//                    each time right after the incremental update it completes.
+//                    transient local, depth 1); published at start and every full_period_s
+//                    when the grid changed since the previous snapshot, each time right after
+//                    the incremental update it completes.
 //   angle_grid/flat  nav_msgs/OccupancyGrid, latched: AngleGrid::flatten(), every flat_period_s
 //                    (at least 1 s) when the grid changed since the previous one.
 // A late joiner subscribes to angle_grid/full and angle_grid with transient local durability and
@@ -94,6 +95,7 @@ class AngleGridMapper : public Node {
   std::uint64_t panoramas_inserted_ = 0;
   Time latest_stamp_;
   bool flat_dirty_ = false;
+  bool full_dirty_ = false;  // changed since the last full snapshot
 
   std::shared_ptr<Subscription<sensor_msgs::msg::LaserScan>> scan_subscription_;
   std::shared_ptr<Subscription<vantage_msgs::msg::Panorama>> panorama_subscription_;
