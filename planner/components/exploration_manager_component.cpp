@@ -20,7 +20,9 @@
 // (vantage_msgs/ExplorationDecision) and logged.
 // Navigate: calls navigate_service (vantage_msgs/srv/NavigateTo) and waits for the navigator's
 // status (vantage_msgs/NavigationStatus) with the goal id: succeeded -> capture; failed, refused
-// or navigation_timeout -> the goal is blacklisted and the next one chosen.
+// or navigation_timeout -> the goal is blacklisted and the next one chosen. A service that does
+// not answer within reply_timeout (a request or reply lost on a cut link) counts as refused:
+// the capture is asked again, the goal abandoned.
 // Start: start_delay after the node starts, once the robot pose and the capture service are
 // there; with autostart false only after a message on ~/start (std_msgs/Empty).
 // Stop: when the selector finds nothing worth a panorama, a budget (time, distance, panoramas)
@@ -99,6 +101,7 @@ struct ManagerOptions {
   double capture_retry = 2.0;
   int capture_max_attempts = 3;
   double navigation_timeout = 0.0;
+  double reply_timeout = 10.0;
   int max_published_candidates = 200;
   double budget_time = 0.0;
   double budget_distance = 0.0;
@@ -144,6 +147,9 @@ struct ManagerOptions {
           .add("navigation_timeout", &M::navigation_timeout, {0.0, 1e6}, "s",
                "Time a goal may take before it is abandoned and blacklisted (0 = the navigator "
                "decides alone)")
+          .add("reply_timeout", &M::reply_timeout, {0.1, 3600.0}, "s",
+               "Time the capture and navigation services may take to answer; a request or a "
+               "reply lost on the way (a cut link) counts as no reply after it")
           .add("max_published_candidates", &M::max_published_candidates, {0, 100000}, "",
                "Candidates per decision message (the best ones; all are logged in count)")
           .add("budget.time", &M::budget_time, {0.0, 1e9}, "s", "Mission time budget (0 = none)")
@@ -245,6 +251,7 @@ class ExplorationManagerNode : public Node {
     kCaptureReply,    ///< the capture service has not answered yet
     kCaptureDone,     ///< the capture runs: DONE / FAILED on the status topic
     kCaptureRetry,    ///< a refused or failed capture is asked again at retry_at_
+    kCapturePose,     ///< the capture is done; its pose waits for the robot's transforms
     kSettle,          ///< planning at plan_at_
     kMaps,            ///< planning as soon as the maps it needs arrive
     kNavigateReply,   ///< the navigator has not answered yet
@@ -253,6 +260,8 @@ class ExplorationManagerNode : public Node {
   };
 
   bool bind_options();
+  /// Ends a done capture at the robot's pose; false while the pose is unknown.
+  bool capture_pose_ready();
   /// The selector made from the current planner options, or the reason it cannot be.
   PlannerResult<std::unique_ptr<GoalSelector>> make_selector();
   void tick();
@@ -295,6 +304,7 @@ class ExplorationManagerNode : public Node {
   Wait wait_ = Wait::kStart;
   std::optional<Time> first_tick_;
   Time deadline_{};  ///< of the capture, of the navigation (0: none)
+  Time reply_deadline_{};  ///< of the capture or navigation request under way
   Time retry_at_{}, plan_at_{};
   std::uint64_t capture_id_ = 0;
   int capture_attempts_ = 0;
@@ -483,6 +493,18 @@ void ExplorationManagerNode::tick() {
   if (pose) handle(manager_->update(t, *pose));
   if (manager_->state() == MissionState::kFinished) return;
   switch (wait_) {
+    case Wait::kCaptureReply:
+      if (t >= reply_deadline_) {
+        capture_problem(fmt::format("capture {}: no reply from {} within {} s", capture_id_,
+                                    capture_client_->name(), options_.reply_timeout));
+      }
+      break;
+    case Wait::kNavigateReply:
+      if (t >= reply_deadline_) {
+        navigation_done(false, fmt::format("no reply from {} within {} s",
+                                           navigate_client_->name(), options_.reply_timeout));
+      }
+      break;
     case Wait::kCaptureDone:
       if (t >= deadline_) {
         capture_problem(
@@ -491,6 +513,12 @@ void ExplorationManagerNode::tick() {
       break;
     case Wait::kCaptureRetry:
       if (t >= retry_at_) request_capture();
+      break;
+    case Wait::kCapturePose:
+      if (!capture_pose_ready() && t >= deadline_) {
+        capture_problem(fmt::format("panorama {} done, but {} for {} s", capture_id_,
+                                    waiting_for_, options_.reply_timeout));
+      }
       break;
     case Wait::kSettle:
       if (t >= plan_at_) plan();
@@ -538,6 +566,7 @@ void ExplorationManagerNode::handle(const ManagerAction& action) {
 void ExplorationManagerNode::request_capture() {
   ++capture_attempts_;
   wait_ = Wait::kCaptureReply;
+  reply_deadline_ = now() + from_seconds(options_.reply_timeout);
   vantage_msgs::srv::CapturePanorama::Request request;
   request.capture_id(capture_id_);
   request.angular_speed(options_.capture_speed);
@@ -570,21 +599,29 @@ void ExplorationManagerNode::capture_problem(const std::string& why) {
 }
 
 void ExplorationManagerNode::on_capture_status(const PanoramaStatus& msg) {
+  // A capture asked again (its reply was lost) may still have run: its DONE counts.
   if (msg.capture_id() != capture_id_ ||
-      (wait_ != Wait::kCaptureDone && wait_ != Wait::kCaptureReply)) {
+      (wait_ != Wait::kCaptureDone && wait_ != Wait::kCaptureReply &&
+       wait_ != Wait::kCaptureRetry)) {
     return;
   }
   if (msg.state() == panorama_state::DONE) {
-    const std::optional<Pose2> pose = robot_pose();
-    if (!pose) {
-      capture_problem(fmt::format("panorama {} done, but {}", capture_id_, waiting_for_));
-      return;
-    }
-    capture_poses_.push_back(*pose);
-    handle(manager_->capture_finished(now(), *pose));
-  } else if (msg.state() == panorama_state::FAILED) {
+    // The robot stands where it turned: its pose is the panorama's, once the transforms are
+    // here (after a cut link they come a moment after the status).
+    wait_ = Wait::kCapturePose;
+    deadline_ = now() + from_seconds(options_.reply_timeout);
+    capture_pose_ready();
+  } else if (msg.state() == panorama_state::FAILED && wait_ != Wait::kCaptureRetry) {
     capture_problem(fmt::format("capture {} failed: {}", capture_id_, msg.message()));
   }
+}
+
+bool ExplorationManagerNode::capture_pose_ready() {
+  const std::optional<Pose2> pose = robot_pose();
+  if (!pose) return false;
+  capture_poses_.push_back(*pose);
+  handle(manager_->capture_finished(now(), *pose));
+  return true;
 }
 
 void ExplorationManagerNode::on_angle_grid(const vantage_msgs::msg::AngleGrid& msg) {
@@ -643,6 +680,7 @@ void ExplorationManagerNode::plan() {
 
 void ExplorationManagerNode::send_goal(const ManagerAction& action) {
   wait_ = Wait::kNavigateReply;
+  reply_deadline_ = now() + from_seconds(options_.reply_timeout);
   goal_id_ = 0;
   early_statuses_.clear();
   vantage_msgs::srv::NavigateTo::Request request;
