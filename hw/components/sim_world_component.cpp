@@ -11,7 +11,8 @@
 //   /tf                             odom -> base_link at each odometry sample
 //   /tf_static                      base_link -> laser, base_link -> camera_link,
 //                                   camera_link -> camera_rgb_optical_frame
-//   ground_truth/odom               nav_msgs/Odometry map -> base_link, the truth (evaluation)
+//   ground_truth/odom               nav_msgs/Odometry map -> base_link, the truth (evaluation),
+//                                   with each odometry sample or at ground_truth_rate
 //   ground_truth/objects_in_view    vantage_msgs/ObjectsInView, one per camera frame, same stamp
 //   sim/collisions                  vantage_msgs/Collision
 //   sim/world_objects               vision_msgs/Detection3DArray (latched), the objects with a
@@ -97,6 +98,7 @@ struct Options {
   std::string odom_frame = Frames{}.odom;
   std::string base_frame = MountFrames{}.base;
   bool publish_tf = true;
+  double ground_truth_rate = 0.0;
   sim::SimulationOptions simulation;
   double laser_angle_max = last_beam_angle(sim::LaserOptions{});
   std::vector<double> laser_mount = mount_list(sim::LaserOptions{}.mount);
@@ -159,6 +161,9 @@ const options::Schema<Options>& Options::schema() {
         .add("odom_frame", &Options::odom_frame, "Odometry frame (parent of base_link)")
         .add("base_frame", &Options::base_frame, "Frame of the robot base")
         .add("publish_tf", &Options::publish_tf, "Broadcast odom -> base_link on /tf")
+        .add("ground_truth_rate", &Options::ground_truth_rate, {0.0, 1000.0}, "Hz",
+             "Rate of ground_truth/odom (0 = every odometry sample); an evaluation across a "
+             "link of limited bandwidth needs less")
         .nest("", &Options::simulation, sim::SimulationOptions::schema())
         .without("laser.beams")
         .add("laser.angle_max", &Options::laser_angle_max, {-pi, pi}, "rad",
@@ -192,6 +197,7 @@ class SimWorld : public Node {
     frames_.mount = {o.base_frame, sim_options->laser.frame_id, o.camera_link_frame,
                      sim_options->camera.frame_id};
     publish_tf_ = o.publish_tf;
+    if (o.ground_truth_rate > 0.0) ground_truth_period_ = from_seconds(1.0 / o.ground_truth_rate);
     auto folder = sim::find_world(o.world, shipped_worlds_folder());
     if (!folder) {
       report_configuration_error("world: " + folder.error().message);
@@ -303,7 +309,10 @@ class SimWorld : public Node {
   void publish_odometry(const sim::OdometrySample& s) {
     const Time t = stamp(s.stamp);
     odom_pub_->publish(odometry_message(s, t, frames_.odom, frames_.mount.base));
-    truth_pub_->publish(ground_truth_message(s, t, frames_.world, frames_.mount.base));
+    if (!last_truth_ || t - *last_truth_ >= ground_truth_period_) {
+      truth_pub_->publish(ground_truth_message(s, t, frames_.world, frames_.mount.base));
+      last_truth_ = t;
+    }
     if (publish_tf_) {
       tf_->send(frames_.odom, frames_.mount.base, t, s.pose.to_isometry3());
     }
@@ -331,6 +340,8 @@ class SimWorld : public Node {
 
   Frames frames_;
   bool publish_tf_ = true;
+  Duration ground_truth_period_{0};
+  std::optional<Time> last_truth_;
   std::optional<sim::Simulation> sim_;
   /// Node-clock time of simulated time 0.
   std::optional<Time> start_;

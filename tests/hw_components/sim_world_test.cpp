@@ -198,6 +198,16 @@ TEST(SimWorldTest, PublishesScanAt40HzAndOdomAt50HzOfSimulatedTime) {
   EXPECT_NEAR(g.pose().pose().position().y(), -4.6, 1e-9);
 }
 
+TEST(SimWorldTest, GroundTruthRateThinsTheTruthButNotTheOdometry) {
+  Rig rig({param("world", "perch_office"), param("ground_truth_rate", 10.0)});
+  ASSERT_TRUE(rig.loaded()) << rig.error();
+  auto odom = rig.listen<nav_msgs::msg::Odometry>("/odom");
+  auto truth = rig.listen<nav_msgs::msg::Odometry>("/ground_truth/odom");
+  rig.run_until(2.0);
+  EXPECT_EQ(stamps_of(*odom), sample_stamps(50.0, 0, 100));
+  EXPECT_EQ(stamps_of(*truth), sample_stamps(10.0, 0, 20));
+}
+
 TEST(SimWorldTest, CameraRendersAt30HzOnlyWhileSomeoneSubscribes) {
   Rig rig({param("world", "perch_office")});
   ASSERT_TRUE(rig.loaded()) << rig.error();
@@ -622,6 +632,7 @@ TEST(SimWorldConfigTest, ParametersKeepTheirNamesTypesAndDefaultsAndAreReadOnly)
       {"camera.mount", std::vector<double>{0.10, 0.0, 0.45, 0.0}},
       {"camera.frame_id", "camera_rgb_optical_frame"},
       {"camera.link_frame", "camera_link"},
+      {"ground_truth_rate", 0.0},
   };
   Rig rig({});
   ASSERT_TRUE(rig.loaded()) << rig.error();
