@@ -8,8 +8,9 @@
 #                                                    run folder; see vantage explore --help)
 #   build/bin/vantage run config/sim_robot.yaml     (the same, with the values below)
 #
-# Every component reads simulated time from the simulation executor (use_sim_time). On a real
-# robot, SimWorld is replaced by the drivers (config/robot.yaml).
+# Every component reads simulated time from the simulation executor (use_sim_time).
+# config/robot_sim.yaml and config/base_station.yaml split the same mission across the robot and
+# a base station (vantage explore --role robot|base).
 container:
   name: sim_robot
   executor: simulation

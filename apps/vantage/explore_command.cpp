@@ -1,16 +1,20 @@
 // vantage explore: the simulated exploration mission, as fast as the machine allows.
 
 #include <chrono>
-#include <deque>
 #include <cstdio>
+#include <deque>
 #include <filesystem>
+#include <functional>
 #include <optional>
+#include <thread>
 
 #include <fmt/format.h>
 
 #include <vantage/container.hpp>
+#include <vantage/graph.hpp>
 #include <vantage/convert/geometry.hpp>
 #include <vantage/convert/occupancy_grid.hpp>
+#include <vantage/grid/map_io.hpp>
 #include <vantage/logging.hpp>
 #include <vantage/parameter_file.hpp>
 #include <vantage/perception/convert/detection.hpp>
@@ -54,10 +58,23 @@ map.pgm/.yaml, the panoramas, the 3D map map.ot).
   --seed N              seed of the simulator, SLAM and the detector (1)
   --budget-s S          mission time budget in simulated seconds (900)
   --out DIR             the run's folder (runs/<world>_<planner>_t<trial>_s<seed>)
-  --composition FILE    the composition to run (config/sim_robot.yaml)
+  --composition FILE    the composition to run (config/sim_robot.yaml; with --role,
+                        config/robot_sim.yaml or config/base_station.yaml)
   --real-time-factor F  0 = as fast as possible (0); 1 = real time, to watch it live
+                        (--role robot: 1 by default, and 0 is refused: the base station
+                        must keep up)
   --dds                 also publish on DDS (ROS_DOMAIN_ID), to watch with vantage topic or
                         a ROS 2 tool; by default everything stays in the process
+  --role ROLE           both (one process, the default), robot or base: one side of the
+                        mission split across the robot and a base station over DDS
+                        (ROS_DOMAIN_ID). Give both sides the same mission options. The robot
+                        runs the simulator, SLAM, the angle grid, the capture and the navigator
+                        and publishes /clock; the base runs the planner, the detector and the
+                        fusion on that clock and writes the run's folder (--out). Each side
+                        exits when the mission ends; the robot learns it from the base.
+  --wait-s S            --role robot/base: how long to wait for the other side to appear (60),
+                        and (base) how long the robot's clock may stay silent before the base
+                        gives up (a cut link that lasts longer: 120)
   -p NODE.KEY:=VALUE    any other parameter of a component, by node name
   --log-level LEVEL     trace, debug, info, warn or error (info)
 )";
@@ -65,6 +82,33 @@ map.pgm/.yaml, the panoramas, the 3D map map.ot).
 // How long, in simulated time, the mission may outlast its budget before the tool stops it
 // (a capture or a navigation in progress when the budget is spent is allowed to end).
 constexpr double kBudgetSlackS = 120.0;
+
+// The period of /clock from the robot's simulation, in simulated time: the base station's
+// timers run on it (its planner ticks at 10 Hz), and at --real-time-factor 3 it is 60 messages
+// a second on the link.
+constexpr auto kLinkClockPeriod = std::chrono::milliseconds(50);
+
+// The DDS participant lease of the two sides of a split mission: a radio link's cuts up to this
+// long keep the robot and the base station matched.
+constexpr double kLinkLeaseS = 30.0;
+
+enum class Role { kBoth, kRobot, kBase };
+
+Role parse_role(const std::string& text) {
+  if (text == "both") return Role::kBoth;
+  if (text == "robot") return Role::kRobot;
+  if (text == "base") return Role::kBase;
+  throw UsageError("--role takes both, robot or base, got '" + text + "'");
+}
+
+const char* default_composition(Role role) {
+  switch (role) {
+    case Role::kRobot: return "robot_sim.yaml";
+    case Role::kBase: return "base_station.yaml";
+    case Role::kBoth: break;
+  }
+  return "sim_robot.yaml";
+}
 
 std::filesystem::path config_dir() {
 #ifdef VANTAGE_CONFIG_DIR
@@ -82,6 +126,20 @@ struct Setting {
   std::string source;
 };
 
+bool has_class(const Composition& composition, const std::string& class_name) {
+  for (const auto& spec : composition.components) {
+    if (spec.class_name == class_name) return true;
+  }
+  return false;
+}
+
+bool has_node(const Composition& composition, const std::string& node) {
+  for (const auto& spec : composition.components) {
+    if (spec.name == node) return true;
+  }
+  return false;
+}
+
 void apply(Composition& composition, const Setting& s) {
   for (auto& spec : composition.components) {
     if (spec.class_name != s.component_class) continue;
@@ -92,8 +150,10 @@ void apply(Composition& composition, const Setting& s) {
                                  s.component_class, s.parameter));
 }
 
-// "-p slam.particles:=30": the component whose node name is `slam`.
-void apply_node_parameter(Composition& composition, const std::string& text) {
+// "-p slam.particles:=30": the component whose node name is `slam`. With a split mission the
+// same options go to both sides: a node of the other side's composition (`other`) is left to it.
+void apply_node_parameter(Composition& composition, const std::string& text,
+                          const Composition* other = nullptr) {
   const auto assign = text.find(":=");
   const auto dot = text.find('.');
   if (assign == std::string::npos || dot == std::string::npos || dot > assign) {
@@ -108,6 +168,7 @@ void apply_node_parameter(Composition& composition, const std::string& text) {
     spec.parameters.push_back({key, *value, "command line -p " + text});
     return;
   }
+  if (other != nullptr && has_node(*other, node)) return;
   throw UsageError("-p " + text + ": the composition has no component named '" + node + "'");
 }
 
@@ -180,8 +241,11 @@ class ProgressLine {
 
 class MissionRecorder {
  public:
+  /// `panorama_topic`: where this process receives the panoramas (`panorama` in one process,
+  /// the decoded ones of the link on a base station).
   MissionRecorder(const std::shared_ptr<Context>& context, MissionRecord& record,
-                  Executor& executor, double stop_after_s)
+                  Executor& executor, double stop_after_s,
+                  const std::string& panorama_topic = "panorama")
       : record_(record) {
     NodeOptions options;
     options.context = context;
@@ -220,7 +284,7 @@ class MissionRecorder {
         "sim/collisions", QoS::default_qos(),
         [this](const vantage_msgs::msg::Collision&) { ++record_.collisions; });
     panoramas_ = node_->create_subscription<vantage_msgs::msg::Panorama>(
-        "panorama", QoS::default_qos(), [this](const vantage_msgs::msg::Panorama& m) {
+        panorama_topic, QoS::default_qos(), [this](const vantage_msgs::msg::Panorama& m) {
           record_.captures.push_back({m.capture_id(), convert::to_pose2(m.pose()),
                                       convert::from_msg(m.end_stamp()).seconds()});
           record_.timeline.push_back(sample_now(record_, node_->now().seconds()));
@@ -314,13 +378,111 @@ class MissionRecorder {
   std::shared_ptr<Timer> limit_;
 };
 
+// The robot's side of a split mission: it ends when the base station says the mission is
+// finished (exploration/status, latched), or at the tool's own limit. It keeps the robot's
+// flattened angle grid, which the robot's run folder gets (to compare with the base's).
+class RobotMissionWatch {
+ public:
+  RobotMissionWatch(const std::shared_ptr<Context>& context, Executor& executor,
+                    double stop_after_s)
+      : executor_(executor) {
+    NodeOptions options;
+    options.context = context;
+    options.parameter_overrides = {{"use_sim_time", ParameterValue(true), "vantage explore"}};
+    node_ = std::make_unique<Node>("mission_watch", options);
+    status_ = node_->create_subscription<vantage_msgs::msg::ExplorationStatus>(
+        "exploration/status", QoS::latched(),
+        [this](const vantage_msgs::msg::ExplorationStatus& m) {
+          if (!m.finished() || finished_) return;
+          finished_ = true;
+          stop_reason_ = m.stop_reason();
+          executor_.cancel();
+        });
+    map_ = node_->create_subscription<nav_msgs::msg::OccupancyGrid>(
+        "angle_grid/flat", QoS::latched(), [this](const nav_msgs::msg::OccupancyGrid& m) {
+          if (auto grid = convert::from_message(m)) map_grid_ = std::move(*grid);
+        });
+    limit_ = node_->create_timer(from_seconds(1.0), [this, stop_after_s] {
+      if (finished_ || node_->now().seconds() < stop_after_s) return;
+      finished_ = true;
+      stop_reason_ = "tool_time_limit";
+      executor_.cancel();
+    });
+    executor_.add_node(*node_);
+  }
+  ~RobotMissionWatch() { executor_.remove_node(*node_); }
+
+  /// The last flattened angle grid, nothing before the first.
+  const std::optional<grid::OccupancyGrid>& angle_grid() const { return map_grid_; }
+
+  /// The base station's exploration manager is on the domain (its status is published).
+  bool base_present() const { return status_->publisher_count() > 0; }
+  bool finished() const { return finished_; }
+  const std::string& stop_reason() const { return stop_reason_; }
+
+ private:
+  Executor& executor_;
+  std::unique_ptr<Node> node_;
+  std::shared_ptr<Subscription<vantage_msgs::msg::ExplorationStatus>> status_;
+  std::shared_ptr<Subscription<nav_msgs::msg::OccupancyGrid>> map_;
+  std::shared_ptr<Timer> limit_;
+  std::optional<grid::OccupancyGrid> map_grid_;
+  bool finished_ = false;
+  std::string stop_reason_;
+};
+
+// What this side wrote to DDS, per topic and per simulated minute: the payload it sent the
+// other side (once per sample; the veth's counters give the wire's total).
+void print_link_traffic(Context& context, double sim_s, const char* direction) {
+  const auto traffic = dds_written(context);
+  if (traffic.empty() || !(sim_s > 0.0)) return;
+  std::uint64_t total = 0;
+  for (const auto& t : traffic) total += t.bytes;
+  const double per_minute = 60.0 / sim_s;
+  std::printf("written to DDS (%s): %.0f bytes per simulated minute\n", direction,
+              static_cast<double>(total) * per_minute);
+  for (const auto& t : traffic) {
+    std::printf("  %-36s %9.0f bytes/min %8.1f msg/min\n", t.name.c_str(),
+                static_cast<double>(t.bytes) * per_minute,
+                static_cast<double>(t.messages) * per_minute);
+  }
+  std::fflush(stdout);
+}
+
+// Waits (wall time) until `ready()`, the other side of a split mission being there: false when
+// interrupted; throws when `wait_s` pass first. Says what it waits for every 5 s.
+bool wait_for_other_side(const std::function<bool()>& ready, double wait_s,
+                         const std::string& what, const std::string& other_role,
+                         const std::string& domain, const Context& context) {
+  const auto start = std::chrono::steady_clock::now();
+  auto next_note = start + std::chrono::seconds(5);
+  while (!ready()) {
+    if (!context.ok()) return false;
+    const auto now = std::chrono::steady_clock::now();
+    if (std::chrono::duration<double>(now - start).count() >= wait_s) {
+      throw CommandError(fmt::format(
+          "no {} on {} within {} s (is vantage explore --role {} running, on the same "
+          "ROS_DOMAIN_ID, with a route to this machine?)",
+          what, domain, wait_s, other_role));
+    }
+    if (now >= next_note) {
+      std::printf("waiting for %s (vantage explore --role %s) on %s\n", what.c_str(),
+                  other_role.c_str(), domain.c_str());
+      std::fflush(stdout);
+      next_note += std::chrono::seconds(5);
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  return true;
+}
+
 }  // namespace
 
 int explore_command(const std::vector<std::string>& argv) {
   const Args args(
       argv,
       {"--world", "--trial", "--planner", "--bins", "--detector", "--seed", "--budget-s", "--out",
-       "--composition", "--real-time-factor", "-p", "--log-level"},
+       "--composition", "--real-time-factor", "-p", "--log-level", "--role", "--wait-s"},
       {"--dds"});
   if (args.help()) {
     std::fputs(kExploreHelp, stdout);
@@ -337,6 +499,8 @@ int explore_command(const std::vector<std::string>& argv) {
     }
     set_log_level(l);
   }
+  const Role role = parse_role(args.value("--role").value_or("both"));
+  const bool split = role != Role::kBoth;
 
   MissionRecord record;
   MissionSettings& s = record.settings;
@@ -349,16 +513,36 @@ int explore_command(const std::vector<std::string>& argv) {
   const double budget_s = args.number("--budget-s", 900.0);
   if (!(budget_s > 0.0)) throw UsageError("--budget-s takes a positive number of seconds");
   record.budget_s = budget_s;
-  const double real_time_factor = args.number("--real-time-factor", 0.0);
+  const double real_time_factor =
+      args.number("--real-time-factor", role == Role::kRobot ? 1.0 : 0.0);
   if (!(real_time_factor >= 0.0)) throw UsageError("--real-time-factor takes a number >= 0");
+  if (role == Role::kRobot && !(real_time_factor > 0.0)) {
+    throw UsageError(
+        "--role robot needs --real-time-factor > 0: the base station cannot keep up with a "
+        "simulation that runs as fast as it can");
+  }
+  if (role == Role::kBase && args.value("--real-time-factor")) {
+    throw UsageError("--role base runs on the robot's clock: give --real-time-factor to the robot");
+  }
+  const double wait_s = args.number("--wait-s", 60.0);
+  if (!(wait_s > 0.0)) throw UsageError("--wait-s takes a positive number of seconds");
+  const double link_timeout_s = std::max(wait_s, 120.0);
   const std::filesystem::path out = args.value("--out").value_or(
-      fmt::format("runs/{}_{}_t{}_s{}", std::filesystem::path(s.world).filename().string(),
-                  s.planner, s.trial, s.seed));
+      fmt::format("runs/{}_{}_t{}_s{}{}", std::filesystem::path(s.world).filename().string(),
+                  s.planner, s.trial, s.seed, role == Role::kRobot ? "_robot" : ""));
 
-  const std::filesystem::path composition_path =
-      args.value("--composition").value_or((config_dir() / "sim_robot.yaml").string());
+  const std::filesystem::path composition_path = args.value("--composition").value_or(
+      (config_dir() / default_composition(role)).string());
   auto composition = load_composition(composition_path);
   if (!composition) throw CommandError(composition.error().message);
+  // The other side's composition, to tell its options from mistakes.
+  std::optional<Composition> other_side;
+  if (split) {
+    auto other = load_composition(
+        config_dir() / default_composition(role == Role::kRobot ? Role::kBase : Role::kRobot));
+    if (!other) throw CommandError(other.error().message);
+    other_side = std::move(*other);
+  }
   auto given = [](const std::string& flag) { return "command line " + flag; };
   const std::string output_directory = std::filesystem::absolute(out).string();
   const std::vector<Setting> settings = {
@@ -379,7 +563,14 @@ int explore_command(const std::vector<std::string>& argv) {
       {"vantage::perception::DetectorNode", "backend", ParameterValue(s.detector),
        given("--detector")},
   };
-  for (const auto& setting : settings) apply(*composition, setting);
+  // One side holds only its own components; the settings of the other's are the other's.
+  const auto applies = [&](const std::string& component_class) {
+    return !split || has_class(*composition, component_class) ||
+           !has_class(*other_side, component_class);
+  };
+  for (const auto& setting : settings) {
+    if (applies(setting.component_class)) apply(*composition, setting);
+  }
   // The world (SimWorld reports a bad one itself): its map for map.png, where what was not seen
   // is drawn lightly, and for teleoperation, whose route goes over the building's own map.
   std::optional<sim::World> world;
@@ -387,47 +578,159 @@ int explore_command(const std::vector<std::string>& argv) {
     if (auto loaded = sim::World::load(*folder, s.trial)) world = std::move(*loaded);
   }
   if (world) record.world_map = world->map();
-  if (s.planner == "teleop") {
+  if (s.planner == "teleop" && applies("vantage::planner::ExplorationManagerNode")) {
     if (!world) throw UsageError("--planner teleop: the world '" + s.world + "' could not be read");
     apply(*composition, {"vantage::planner::ExplorationManagerNode", "teleop.world_map",
                          ParameterValue(world->map_file().string()), given("--planner teleop")});
   }
-  for (const auto& p : args.values("-p")) apply_node_parameter(*composition, p);
+  for (const auto& p : args.values("-p")) {
+    apply_node_parameter(*composition, p, other_side ? &*other_side : nullptr);
+  }
   composition->global_parameters.push_back(
       {"output_directory", ParameterValue(output_directory), given("--out")});
 
   ContextOptions context_options;
-  context_options.enable_dds = args.flag("--dds");
-  context_options.participant_name = "vantage_explore";
+  context_options.enable_dds = split || args.flag("--dds");
+  // The two sides stand for two machines: their traffic goes over the network, and they stay
+  // matched through a cut of the link of up to kLinkLeaseS (only what was lost is sent again).
+  context_options.shared_memory = !split;
+  if (split) context_options.participant_lease_s = kLinkLeaseS;
+  context_options.participant_name = role == Role::kRobot  ? "vantage_robot"
+                                     : role == Role::kBase ? "vantage_base_station"
+                                                           : "vantage_explore";
   auto context = Context::create(context_options);
   install_signal_shutdown(context);
-  SimulationOptions sim;
-  sim.real_time_factor = real_time_factor;
-  SimulationExecutor executor(sim, context);
+  std::unique_ptr<Executor> executor;
+  if (role == Role::kBase) {
+    executor = std::make_unique<SingleThreadedExecutor>(context);
+  } else {
+    SimulationOptions sim;
+    sim.real_time_factor = real_time_factor;
+    if (split) sim.clock_publish_period = kLinkClockPeriod;
+    executor = std::make_unique<SimulationExecutor>(sim, context);
+  }
   ComponentLoader loader;
   std::optional<ComponentContainer> container;
-  container.emplace(composition->container_name, context, executor, loader,
+  container.emplace(composition->container_name, context, *executor, loader,
                     composition->global_parameters);
   for (const auto& spec : composition->components) {
     auto loaded = container->load(spec);
     if (!loaded) throw CommandError(loaded.error().message);
   }
-  MissionRecorder recorder(context, record, executor, budget_s + kBudgetSlackS);
+  const std::string domain = fmt::format("DDS domain {}", context->domain_id());
 
-  std::printf("exploring %s (trial %d) with %s, %d bins, detector %s, seed %llu -> %s\n",
+  if (role == Role::kRobot) {
+    RobotMissionWatch watch(context, *executor, budget_s + kBudgetSlackS);
+    std::printf("robot: %s (trial %d), seed %llu, at %.3g x real time -> %s; %s\n",
+                s.world.c_str(), s.trial, static_cast<unsigned long long>(s.seed),
+                real_time_factor, output_directory.c_str(), domain.c_str());
+    std::fflush(stdout);
+    if (!wait_for_other_side([&] { return watch.base_present(); }, wait_s, "base station", "base",
+                             domain, *context)) {
+      return 1;
+    }
+    const auto wall_start = std::chrono::steady_clock::now();
+    executor->spin();
+    const double wall_s =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
+    const double sim_s = context->sim_clock().now().seconds();
+    print_link_traffic(*context, sim_s, "robot -> base station");
+    container.reset();
+    if (watch.angle_grid()) {
+      std::error_code ec;
+      std::filesystem::create_directories(out, ec);
+      if (auto saved = grid::save_map(*watch.angle_grid(), out / "angle_grid"); !saved) {
+        throw CommandError(saved.error().message);
+      }
+    }
+    if (!watch.finished()) {
+      std::printf("interrupted after %.0f s simulated (%.1f s wall)\n", sim_s, wall_s);
+      return 1;
+    }
+    std::printf("%s after %.0f s simulated (%.1f s wall): the base station ended the mission\n",
+                watch.stop_reason().c_str(), sim_s, wall_s);
+    return watch.stop_reason() == "tool_time_limit" ? 1 : 0;
+  }
+
+  MissionRecorder recorder(context, record, *executor, budget_s + kBudgetSlackS,
+                           role == Role::kBase ? "panorama/received" : "panorama");
+  std::printf("exploring %s (trial %d) with %s, %d bins, detector %s, seed %llu -> %s%s\n",
               s.world.c_str(), s.trial, s.planner.c_str(), s.bins, s.detector.c_str(),
-              static_cast<unsigned long long>(s.seed), output_directory.c_str());
+              static_cast<unsigned long long>(s.seed), output_directory.c_str(),
+              role == Role::kBase ? ("; base station on " + domain).c_str() : "");
   std::fflush(stdout);
+  Clock& sim_clock = context->sim_clock();
+  std::atomic<bool> link_lost{false};
+  std::thread link_watch;
+  if (role == Role::kBase) {
+    if (!wait_for_other_side([&] { return sim_clock.started(); }, wait_s, "/clock from a robot",
+                             "robot", domain, *context)) {
+      return 1;
+    }
+    // A cut link stops the robot's clock here: the mission waits for it, up to link_timeout_s.
+    // It says when the clock stops and when it comes back (wall time of the silence).
+    link_watch = std::thread([&, log = make_logger("link")] {
+      Time last = sim_clock.now();
+      auto last_change = std::chrono::steady_clock::now();
+      bool silent = false;
+      while (!executor->canceled() && context->ok()) {
+        std::this_thread::sleep_for(std::chrono::milliseconds(50));
+        const Time t = sim_clock.now();
+        const auto now = std::chrono::steady_clock::now();
+        const double quiet_s = std::chrono::duration<double>(now - last_change).count();
+        if (t != last) {
+          if (silent) {
+            log->info("the robot's clock back after {:.2f} s of silence", quiet_s);
+          }
+          silent = false;
+          last = t;
+          last_change = now;
+        } else if (quiet_s > link_timeout_s) {
+          link_lost = true;
+          executor->cancel();
+          return;
+        } else if (!silent && quiet_s > 1.0) {
+          silent = true;
+          log->warn("no /clock from the robot for 1 s; the mission waits for it");
+        }
+      }
+    });
+  }
   const auto wall_start = std::chrono::steady_clock::now();
-  executor.spin();
+  executor->spin();
   record.wall_time_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
-  record.sim_time_s = executor.now().seconds();
+  record.sim_time_s = sim_clock.now().seconds();
   recorder.finish_progress();
-  if (!recorder.finished()) {
+  if (link_watch.joinable()) {
+    executor->cancel();
+    link_watch.join();
+  }
+  if (link_lost) {
+    record.stop_reason = "link_lost";
+    record.stop_detail = fmt::format("no /clock from the robot for {} s", link_timeout_s);
+  } else if (!recorder.finished()) {
     record.stop_reason = "interrupted";
     record.stop_detail = "stopped by a signal before the mission finished";
   }
+  if (role == Role::kBase && recorder.finished()) {
+    // The robot ends when it reads the finished status: its clock then stops. Wait for that
+    // (at most 10 s) before the status's publisher goes away with this process.
+    Time last = sim_clock.now();
+    auto last_change = std::chrono::steady_clock::now();
+    const auto give_up = last_change + std::chrono::seconds(10);
+    while (std::chrono::steady_clock::now() < give_up && context->ok()) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(100));
+      const auto now = std::chrono::steady_clock::now();
+      if (sim_clock.now() != last) {
+        last = sim_clock.now();
+        last_change = now;
+      } else if (now - last_change > std::chrono::seconds(1)) {
+        break;
+      }
+    }
+  }
+  if (role == Role::kBase) print_link_traffic(*context, record.sim_time_s, "base station -> robot");
   // Components write their files (panoramas, the 3D map, objects) as they unload.
   container.reset();
 
@@ -440,7 +743,7 @@ int explore_command(const std::vector<std::string>& argv) {
       record.path_length_m, explored_area_m2(record.map), evaluation->true_positives,
       record.truth.size(), evaluation->false_positives, record.collisions);
   std::printf("wrote %s\n", (out / "summary.json").string().c_str());
-  return record.stop_reason == "interrupted" ? 1 : 0;
+  return record.stop_reason == "interrupted" || record.stop_reason == "link_lost" ? 1 : 0;
 }
 
 }  // namespace vantage::cli

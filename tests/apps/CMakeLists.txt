@@ -7,7 +7,8 @@ target_include_directories(vantage_mission_report_test PRIVATE ${PROJECT_SOURCE_
 vantage_test(vantage_explore_test
   SOURCES explore_test.cpp
   LIBS yaml-cpp
-  TIMEOUT 600)
+  TIMEOUT 600
+  ENVIRONMENT "ROS_DOMAIN_ID=45;ROS_LOCALHOST_ONLY=1")
 add_dependencies(vantage_explore_test vantage)
 
 # vantage eval: its library (statistics, summary reading, tables, plots), then the verb end to
@@ -21,3 +22,10 @@ vantage_test(vantage_eval_test
   LIBS yaml-cpp
   TIMEOUT 300)
 add_dependencies(vantage_eval_test vantage)
+
+# The mission split across a robot and a base station in two network namespaces joined by a
+# veth pair, with the link cut for 10 s in the middle (needs root; skipped otherwise).
+add_test(NAME vantage_split_mission_test
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/split_mission_test.sh $<TARGET_FILE:vantage> --cut 10)
+set_tests_properties(vantage_split_mission_test PROPERTIES
+  SKIP_RETURN_CODE 77 TIMEOUT 600 LABELS network)

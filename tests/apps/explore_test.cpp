@@ -87,4 +87,28 @@ TEST(ExploreCommandTest, MalformedOptionsAreUsageErrors) {
   EXPECT_THAT(run.output, HasSubstr("no component named 'nobody'"));
 }
 
+// One side of a split mission takes the whole mission's options (those of the other side are
+// left to it), refuses what cannot work, and says which side it waits for.
+TEST(ExploreCommandTest, EachSideOfASplitMissionChecksItsOptions) {
+  ToolRun run = vantage("explore --role tower");
+  EXPECT_EQ(run.exit_code, 2);
+  EXPECT_THAT(run.output, HasSubstr("--role takes both, robot or base"));
+  run = vantage("explore --role robot --real-time-factor 0");
+  EXPECT_EQ(run.exit_code, 2);
+  EXPECT_THAT(run.output, HasSubstr("cannot keep up"));
+  run = vantage("explore --role base --real-time-factor 2");
+  EXPECT_EQ(run.exit_code, 2);
+  EXPECT_THAT(run.output, HasSubstr("robot's clock"));
+  run = vantage("explore --role base -p nobody.x:=1");
+  EXPECT_EQ(run.exit_code, 2);
+  EXPECT_THAT(run.output, HasSubstr("no component named 'nobody'"));
+  // Alone, the robot side waits for a base station and says so when none comes. The SLAM and
+  // detector options go to their sides without complaint.
+  run = vantage(
+      "explore --role robot --wait-s 1 -p detector.sim.seed:=3 -p slam.particles:=10 --out " +
+      (std::filesystem::temp_directory_path() / "vantage_explore_lonely_robot").string());
+  EXPECT_EQ(run.exit_code, 1) << run.output;
+  EXPECT_THAT(run.output, HasSubstr("no base station on DDS domain"));
+}
+
 }  // namespace
