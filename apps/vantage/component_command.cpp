@@ -50,9 +50,18 @@ int list(const Args& args) {
     cli.wait_for_discovery(std::chrono::milliseconds(1500));
     names = containers(cli);
   }
+  const bool discovered = args.positional().size() <= 1;
   for (const auto& c : names) {
-    auto resp = call_service<composition_interfaces::srv::ListNodes>(
-        cli, c + std::string(kListSuffix), composition_interfaces::srv::ListNodes::Request());
+    composition_interfaces::srv::ListNodes::Response resp;
+    try {
+      resp = call_service<composition_interfaces::srv::ListNodes>(
+          cli, c + std::string(kListSuffix), composition_interfaces::srv::ListNodes::Request());
+    } catch (const CommandError& e) {
+      // A container found on the domain may be shutting down as it is asked: say so, go on.
+      if (!discovered) throw;
+      std::fprintf(stderr, "%s: skipped: %s\n", c.c_str(), e.what());
+      continue;
+    }
     std::printf("%s\n", c.c_str());
     for (std::size_t i = 0; i < resp.full_node_names().size(); ++i) {
       std::printf("  %llu  %s\n", static_cast<unsigned long long>(resp.unique_ids()[i]),

@@ -29,3 +29,8 @@ add_test(NAME vantage_split_mission_test
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/split_mission_test.sh $<TARGET_FILE:vantage> --cut 10)
 set_tests_properties(vantage_split_mission_test PROPERTIES
   SKIP_RETURN_CODE 77 TIMEOUT 600 LABELS network)
+# The same with 30% of the packets dropped each way for the whole mission (nftables).
+add_test(NAME vantage_split_mission_loss_test
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/split_mission_test.sh $<TARGET_FILE:vantage> --loss 30)
+set_tests_properties(vantage_split_mission_loss_test PROPERTIES
+  SKIP_RETURN_CODE 77 TIMEOUT 600 LABELS network)
