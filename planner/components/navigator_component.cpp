@@ -390,11 +390,13 @@ void NavigatorNode::control() {
   const auto pose = robot_pose(&why);
   if (!pose) {
     // Cannot see where the robot is: stand still until the transforms come back.
-    if (why != pose_problem_) logger().warn("holding still: {}", why);
+    const bool newly_lost = pose_problem_.empty();
+    if (newly_lost) logger().warn("holding still: {}", why);
     pose_problem_ = why;
     detail_ = "waiting_for_pose";
     last_cmd_ = {};
     publish_cmd(last_cmd_);
+    if (newly_lost || to_seconds(t - last_status_) >= status_period_ - 1e-9) publish_status();
     if (phase_ == Phase::kStopping) {
       phase_ = Phase::kIdle;
       state_ = terminal_state_;
@@ -404,6 +406,7 @@ void NavigatorNode::control() {
     }
     return;
   }
+  if (!pose_problem_.empty()) logger().info("the robot pose is back");
   pose_problem_.clear();
   last_pose_ = pose;
   Pose2 laser_in_base;

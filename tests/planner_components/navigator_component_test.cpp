@@ -43,9 +43,11 @@ using NavigationStatus = vantage_msgs::msg::NavigationStatus;
 class NavigationRig {
  public:
   NavigationRig(const grid::OccupancyGrid& world_map, const Pose2& start,
-                std::vector<ParameterOverride> navigator_parameters = {})
+                std::vector<ParameterOverride> navigator_parameters = {},
+                std::vector<ParameterOverride> sim_parameters = {})
       : world_("world", world_map, start) {
-    sim_ = graph_.load("vantage::hw::SimWorld", testing::quiet_sim_parameters(world_.path()));
+    sim_ = graph_.load("vantage::hw::SimWorld",
+                       testing::quiet_sim_parameters(world_.path(), std::move(sim_parameters)));
     navigator_ = graph_.load("vantage::planner::NavigatorNode", std::move(navigator_parameters));
     Node& probe = graph_.probe();
     // Perfect localisation: odometry starts at zero at the start pose and does not drift.
@@ -226,6 +228,54 @@ TEST(NavigatorNodeTest, DrivesThroughTheDoorToAGoalInTheOtherRoom) {
     }
   }
   EXPECT_GT(following, 5);
+}
+
+// The robot's safety does not depend on anything beyond it: when the transforms that give its
+// pose stop (a dead localisation, a broken link), the navigator commands zero velocity from the
+// moment the pose is too old, and keeps the robot still until it comes back.
+TEST(NavigatorNodeTest, CommandsZeroVelocityAsSoonAsItLosesTheRobotPose) {
+  const grid::OccupancyGrid map = testing::two_rooms();
+  NavigationRig rig(map, Pose2{2.0, 1.5, 0.0}, {}, {param("publish_tf", false)});
+  ASSERT_TRUE(rig.loaded());
+  // The probe stands in for the robot's odometry on /tf until it is told to stop.
+  Node& relay = rig.graph().probe("odometry_relay");
+  tf::TransformBroadcaster tf_out(relay);
+  bool relaying = true;
+  auto odom = relay.create_subscription<nav_msgs::msg::Odometry>(
+      "odom", QoS::default_qos(), [&](const nav_msgs::msg::Odometry& m) {
+        if (!relaying) return;
+        tf_out.send("odom", "base_link", convert::from_msg(m.header().stamp()),
+                    convert::to_pose2(m.pose().pose()).to_isometry3());
+      });
+  rig.publish_map(map);
+  rig.graph().run_for(0.5);
+  const auto reply = rig.navigate_to(8.0, 4.5);
+  ASSERT_TRUE(reply && reply->accepted());
+  rig.graph().run_for(3.0);
+  ASSERT_GT(rig.truth_speed(), 0.05) << "the robot should be driving";
+
+  relaying = false;
+  const Time cut = rig.graph().now();
+  const double pose_timeout = 1.0;  // the navigator's pose_timeout
+  rig.graph().run_for(pose_timeout + 3.0);
+  const Time lost = cut + from_seconds(pose_timeout);
+  int zeros_after_loss = 0;
+  for (const auto& c : rig.cmd().messages) {
+    if (c.received < lost) continue;
+    const bool zero = c.message->linear().x() == 0.0 && c.message->angular().z() == 0.0;
+    if (c.received >= lost + from_seconds(0.5)) {
+      EXPECT_TRUE(zero) << "a command at " << to_seconds(c.received - cut) << " s after the cut";
+    }
+    if (zero && c.received < lost + from_seconds(0.5)) ++zeros_after_loss;
+  }
+  EXPECT_GT(zeros_after_loss, 0) << "no zero velocity within 0.5 s of losing the pose";
+  EXPECT_LT(rig.truth_speed(), 1e-3);
+  EXPECT_EQ(rig.collisions(), 0u);
+  bool reported = false;
+  for (const auto& st : rig.status().messages) {
+    if (st.received >= lost && st.message->detail() == "waiting_for_pose") reported = true;
+  }
+  EXPECT_TRUE(reported);
 }
 
 TEST(NavigatorNodeTest, IsSilentWithoutAGoalAndRefusesGoalsBeforeAMap) {
