@@ -273,6 +273,7 @@ class MissionRecorder {
           finished_ = true;
           record_.stop_reason = m.stop_reason();
           record_.stop_detail = m.detail();
+          panoramas_captured_ = m.panoramas();
           executor.cancel();
         });
     decisions_ = node_->create_subscription<vantage_msgs::msg::ExplorationDecision>(
@@ -327,6 +328,9 @@ class MissionRecorder {
   void finish_progress() { progress_.finish(); }
 
   bool finished() const { return finished_; }
+  /// Panoramas the manager captured (its final status) that have not arrived here yet: over a
+  /// link the last one can come after the status that ends the mission.
+  bool panoramas_missing() const { return record_.captures.size() < panoramas_captured_; }
 
  private:
   static constexpr double kTimelinePeriodS = 10.0;
@@ -363,6 +367,7 @@ class MissionRecorder {
   std::unique_ptr<Node> node_;
   Executor* executor_ = nullptr;
   bool finished_ = false;
+  std::size_t panoramas_captured_ = 0;
   tf::TransformBuffer buffer_;
   std::unique_ptr<tf::TransformListener> listener_;
   std::deque<std::pair<Time, Pose2>> pending_truth_;
@@ -633,6 +638,9 @@ int explore_command(const std::vector<std::string>& argv) {
     executor->spin();
     const double wall_s =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
+    // What the last callbacks published (the last panorama, compressed) goes out before the
+    // components unload; their reliable writers then wait for the base station's acknowledgement.
+    executor->spin_some();
     const double sim_s = context->sim_clock().now().seconds();
     print_link_traffic(*context, sim_s, "robot -> base station");
     container.reset();
@@ -713,7 +721,15 @@ int explore_command(const std::vector<std::string>& argv) {
     record.stop_reason = "interrupted";
     record.stop_detail = "stopped by a signal before the mission finished";
   }
-  if (role == Role::kBase && recorder.finished()) {
+  if (role == Role::kBase && recorder.finished() && !link_lost) {
+    // The last panorama, its detections and its place in the object map may still be on their
+    // way: they are part of the mission.
+    if (recorder.panoramas_missing() &&
+        !executor->spin_until([&] { return !recorder.panoramas_missing(); },
+                              std::chrono::seconds(30))) {
+      make_logger("link")->warn("a panorama the robot captured did not arrive within 30 s");
+    }
+    executor->spin_until([] { return false; }, std::chrono::milliseconds(500));
     // The robot ends when it reads the finished status: its clock then stops. Wait for that
     // (at most 10 s) before the status's publisher goes away with this process.
     Time last = sim_clock.now();

@@ -24,13 +24,15 @@ vantage_test(vantage_eval_test
 add_dependencies(vantage_eval_test vantage)
 
 # The mission split across a robot and a base station in two network namespaces joined by a
-# veth pair, with the link cut for 10 s in the middle (needs root; skipped otherwise).
+# veth pair, with the link cut for 10 s in the middle (needs root; skipped otherwise). Each runs
+# alone: four processes paced at three times real time load both cores, and other tests have
+# timing of their own.
 add_test(NAME vantage_split_mission_test
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/split_mission_test.sh $<TARGET_FILE:vantage> --cut 10)
 set_tests_properties(vantage_split_mission_test PROPERTIES
-  SKIP_RETURN_CODE 77 TIMEOUT 600 LABELS network)
+  SKIP_RETURN_CODE 77 TIMEOUT 600 LABELS network RUN_SERIAL TRUE)
 # The same with 30% of the packets dropped each way for the whole mission (nftables).
 add_test(NAME vantage_split_mission_loss_test
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/split_mission_test.sh $<TARGET_FILE:vantage> --loss 30)
 set_tests_properties(vantage_split_mission_loss_test PROPERTIES
-  SKIP_RETURN_CODE 77 TIMEOUT 600 LABELS network)
+  SKIP_RETURN_CODE 77 TIMEOUT 600 LABELS network RUN_SERIAL TRUE)
