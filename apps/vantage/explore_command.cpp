@@ -436,6 +436,33 @@ class RobotMissionWatch {
   std::string stop_reason_;
 };
 
+// How long (wall time) a simulated clock has stood still, for a side that runs on the other
+// side's /clock: a cut link or the other side's end stops it.
+class ClockSilence {
+ public:
+  explicit ClockSilence(const Clock& clock)
+      : clock_(clock), last_(clock.now()), last_change_(std::chrono::steady_clock::now()) {}
+  /// Looks at the clock. Seconds of wall time it had stood still: until now when it moved
+  /// (`moved` true), else so far.
+  double poll(bool* moved = nullptr) {
+    const Time t = clock_.now();
+    const auto now = std::chrono::steady_clock::now();
+    const double quiet_s = std::chrono::duration<double>(now - last_change_).count();
+    const bool changed = t != last_;
+    if (changed) {
+      last_ = t;
+      last_change_ = now;
+    }
+    if (moved != nullptr) *moved = changed;
+    return quiet_s;
+  }
+
+ private:
+  const Clock& clock_;
+  Time last_;
+  std::chrono::steady_clock::time_point last_change_;
+};
+
 // What this side wrote to DDS, per topic and per simulated minute: the payload it sent the
 // other side (once per sample; the veth's counters give the wire's total).
 void print_link_traffic(Context& context, double sim_s, const char* direction) {
@@ -669,6 +696,7 @@ int explore_command(const std::vector<std::string>& argv) {
   std::fflush(stdout);
   Clock& sim_clock = context->sim_clock();
   std::atomic<bool> link_lost{false};
+  std::atomic<bool> mission_over{false};
   std::thread link_watch;
   if (role == Role::kBase) {
     if (!wait_for_other_side([&] { return sim_clock.started(); }, wait_s, "/clock from a robot",
@@ -678,21 +706,15 @@ int explore_command(const std::vector<std::string>& argv) {
     // A cut link stops the robot's clock here: the mission waits for it, up to link_timeout_s.
     // It says when the clock stops and when it comes back (wall time of the silence).
     link_watch = std::thread([&, log = make_logger("link")] {
-      Time last = sim_clock.now();
-      auto last_change = std::chrono::steady_clock::now();
+      ClockSilence silence(sim_clock);
       bool silent = false;
-      while (!executor->canceled() && context->ok()) {
+      while (!mission_over && context->ok()) {
         std::this_thread::sleep_for(std::chrono::milliseconds(50));
-        const Time t = sim_clock.now();
-        const auto now = std::chrono::steady_clock::now();
-        const double quiet_s = std::chrono::duration<double>(now - last_change).count();
-        if (t != last) {
-          if (silent) {
-            log->info("the robot's clock back after {:.2f} s of silence", quiet_s);
-          }
+        bool moved = false;
+        const double quiet_s = silence.poll(&moved);
+        if (moved) {
+          if (silent) log->info("the robot's clock back after {:.2f} s of silence", quiet_s);
           silent = false;
-          last = t;
-          last_change = now;
         } else if (quiet_s > link_timeout_s) {
           link_lost = true;
           executor->cancel();
@@ -710,10 +732,8 @@ int explore_command(const std::vector<std::string>& argv) {
       std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
   record.sim_time_s = sim_clock.now().seconds();
   recorder.finish_progress();
-  if (link_watch.joinable()) {
-    executor->cancel();
-    link_watch.join();
-  }
+  mission_over = true;
+  if (link_watch.joinable()) link_watch.join();
   if (link_lost) {
     record.stop_reason = "link_lost";
     record.stop_detail = fmt::format("no /clock from the robot for {} s", link_timeout_s);
@@ -732,18 +752,11 @@ int explore_command(const std::vector<std::string>& argv) {
     executor->spin_until([] { return false; }, std::chrono::milliseconds(500));
     // The robot ends when it reads the finished status: its clock then stops. Wait for that
     // (at most 10 s) before the status's publisher goes away with this process.
-    Time last = sim_clock.now();
-    auto last_change = std::chrono::steady_clock::now();
-    const auto give_up = last_change + std::chrono::seconds(10);
+    ClockSilence silence(sim_clock);
+    const auto give_up = std::chrono::steady_clock::now() + std::chrono::seconds(10);
     while (std::chrono::steady_clock::now() < give_up && context->ok()) {
       std::this_thread::sleep_for(std::chrono::milliseconds(100));
-      const auto now = std::chrono::steady_clock::now();
-      if (sim_clock.now() != last) {
-        last = sim_clock.now();
-        last_change = now;
-      } else if (now - last_change > std::chrono::seconds(1)) {
-        break;
-      }
+      if (silence.poll() > 1.0) break;
     }
   }
   if (role == Role::kBase) print_link_traffic(*context, record.sim_time_s, "base station -> robot");
